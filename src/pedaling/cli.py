@@ -1,0 +1,84 @@
+"""The `pedaling` command: a thin layer over the library.
+
+User mistakes (a PedalingError) print ``error: <message>`` on stderr and exit 2, no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+from . import __version__
+from .config import load_config
+from .errors import PedalingError
+from .solve import DEFAULT_SOLVER, SOLVERS, solve
+from .summary import format_summary
+
+
+def _common(parser: argparse.ArgumentParser, solver=True) -> None:
+    parser.add_argument("--config", type=Path, help="config TOML (default: the embedded default case)")
+    parser.add_argument("--forces", type=Path, help="pedal-force CSV (overrides the config's)")
+    if solver:
+        parser.add_argument("--solver", choices=SOLVERS, default=DEFAULT_SOLVER)
+
+
+def _config(args):
+    config = load_config(args.config)
+    changes = {}
+    if getattr(args, "cadence", None) is not None:
+        changes["cadence_rpm"] = args.cadence
+    if getattr(args, "step", None) is not None:
+        changes["step_deg"] = args.step
+    return config.with_motion(**changes) if changes else config
+
+
+def cmd_solve(args) -> int:
+    config = _config(args)
+    result = solve(config, args.solver, forces=args.forces)
+    source = args.config or "the embedded default case"
+    print(f"pedaling {__version__}: {args.solver} solver, {source}, {len(result)} frames,"
+          f" {config.motion.cadence_rpm:g} rpm")
+    print(format_summary(result))
+    if args.out:
+        result.to_csv(args.out)
+        print(f"wrote {args.out} ({len(result)} rows, {len(result.names)} columns)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pedaling", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"pedaling {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("solve", help="joint torques over one crank cycle")
+    _common(p)
+    p.add_argument("--cadence", type=float, metavar="RPM", help="cadence [rpm] (overrides the config)")
+    p.add_argument("--step", type=float, metavar="DEG", help="crank-angle step [deg]")
+    p.add_argument("--out", type=Path, metavar="CSV", help="write the result table here")
+    p.set_defaults(run=cmd_solve)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("always")
+            warnings.showwarning = _show_warning
+            return args.run(args)
+    except PedalingError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"warning: {message}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

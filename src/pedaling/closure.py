@@ -1,0 +1,94 @@
+"""Closed-form assembly of each leg: the exact solution of the loop equations on the
+knee-forward branch, the reach check, and the knee's distance from full extension.
+
+For a given crank and foot angle the ankle is known, and the knee is the apex of the triangle
+hip-knee-ankle with sides L_thigh, L_shank. CONVENTIONS.md fixes the branch: the knee lies in
+front of (+x side of) the hip-ankle line. Both solvers start their Newton-Raphson here.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from .errors import GeometryError
+from .linkage import CRANK, CRANK_SIGN, LEG_BODIES, Linkage
+from .points import unit
+
+TWO_PI = 2.0 * math.pi
+NEAR_EXTENSION_DEG = 5.0  # knee flexion below this warns: the loop Jacobian is near singular
+
+
+class NearSingularWarning(UserWarning):
+    """A knee within a few degrees of full extension (the loop Jacobian is near singular)."""
+
+
+def wrap(angle):
+    """Angles in [0, 2π) (CONVENTIONS)."""
+    return np.mod(angle, TWO_PI)
+
+
+def ankle_position(linkage: Linkage, side: str, q1, q_foot) -> np.ndarray:
+    """Ankle = ±(L1/2) e(q1) − L_foot e(q_foot) [m], shape (N, 2)."""
+    foot = LEG_BODIES[side][2]
+    pedal = CRANK_SIGN[side] * 0.5 * linkage.L[CRANK] * unit(q1)
+    return pedal - linkage.L[foot] * unit(q_foot)
+
+
+def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
+    """(theta_shank, theta_thigh) [rad] in [0, 2π) closing one leg on the knee-forward branch.
+
+    Raises GeometryError when the hip-ankle distance is beyond thigh + shank or below their
+    difference at any crank angle, naming the side, the angles and the shortfall in mm.
+    """
+    l_thigh, l_shank, _ = linkage.leg_lengths(side)
+    hip = linkage.hip
+    span = ankle_position(linkage, side, q1, q_foot) - hip
+    dist = np.hypot(span[:, 0], span[:, 1])
+    too_far = dist - (l_thigh + l_shank)
+    too_near = abs(l_thigh - l_shank) - dist
+    for excess, what in ((too_far, "cannot reach the pedal"), (too_near, "is folded too far")):
+        bad = excess >= 0.0
+        if bad.any():
+            where = _angles_text(q1, bad, angles_deg)
+            raise GeometryError(
+                f"{side} leg {what} at crank angle {where}: the hip-ankle distance is"
+                f" {1000 * excess.max():.1f} mm {'beyond thigh + shank' if excess is too_far else 'short of |thigh - shank|'}"
+                f" (check hip_height, hip_setback, crank_length and the {side} segment lengths)"
+            )
+    along = (l_thigh**2 - l_shank**2 + dist**2) / (2.0 * dist)
+    height = np.sqrt(np.maximum(l_thigh**2 - along**2, 0.0))
+    u = span / dist[:, None]
+    n = np.stack((-u[:, 1], u[:, 0]), axis=-1)  # u turned +90°: forward when u points down
+    knee = hip + along[:, None] * u + height[:, None] * n
+    ankle = hip + span
+    theta_thigh = np.arctan2(knee[:, 0] - hip[0], knee[:, 1] - hip[1])  # e(φ) = (sin, cos)
+    theta_shank = np.arctan2(ankle[:, 0] - knee[:, 0], ankle[:, 1] - knee[:, 1])
+    return wrap(theta_shank), wrap(theta_thigh)
+
+
+def knee_flexion(theta_shank, theta_thigh):
+    """Knee flexion [rad]: the angle from the thigh's line to the shank's, 0 at full extension."""
+    return np.mod(theta_shank - theta_thigh + math.pi, TWO_PI) - math.pi
+
+
+def warn_near_extension(side: str, theta_shank, theta_thigh, cond, angles_deg) -> None:
+    """Warn, with the crank angle and the Jacobian's condition number, near full extension."""
+    flexion = np.degrees(knee_flexion(theta_shank, theta_thigh))
+    near = flexion < NEAR_EXTENSION_DEG
+    if near.any():
+        k = int(np.argmin(flexion))
+        warnings.warn(
+            f"{side} knee within {flexion[k]:.2f}° of full extension at crank angle"
+            f" {angles_deg[k]:g}° (loop Jacobian condition number {cond[k]:.3g}):"
+            " results there are sensitive to the inputs",
+            NearSingularWarning,
+            stacklevel=3,
+        )
+
+
+def _angles_text(q1, bad, angles_deg) -> str:
+    deg = np.asarray(angles_deg if angles_deg is not None else np.degrees(q1))[bad]
+    return f"{deg[0]:g}°" if deg.size == 1 else f"{deg.min():g}° to {deg.max():g}° ({deg.size} frames)"

@@ -1,0 +1,266 @@
+"""Config: the rider, the bike, the motion and the pedal forces, read from TOML (CONVENTIONS.md).
+
+``load_config()`` with no argument loads the embedded default case ``models/default.toml``.
+Every value is checked where it is read; a mistake raises :class:`ConfigError` naming the file,
+the table and the key.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from .errors import ConfigError
+
+_PACKAGE_DIR = Path(__file__).resolve().parent
+# In a wheel the models travel inside the package; in the source tree they sit at the top.
+MODELS_DIR = next(
+    (p for p in (_PACKAGE_DIR / "models", _PACKAGE_DIR.parents[1] / "models") if p.is_dir()),
+    _PACKAGE_DIR.parents[1] / "models",
+)
+DEFAULT_CONFIG = MODELS_DIR / "default.toml"
+
+# eq. 7 of the paper, in radians (its "[rad/s]" is a typo): A1, A2, A3 of eq. 5.
+PAPER_FOOT_ANGLE = (-7 * math.pi / 45, -math.pi / 45, 11 * math.pi / 18)
+
+SEGMENTS = ("thigh", "shank", "foot")
+SIDES = ("right", "left")
+_SEGMENT_KEYS = ("length", "mass", "com", "inertia")
+_BIKE_REQUIRED = ("crank_length", "hip_height", "hip_setback")
+_BIKE_OPTIONAL = {"crank_inertia": 0.0, "crank_mass": 0.0}
+_MOTION_DEFAULTS = {"cadence_rpm": 60.0, "step_deg": 1.0, "foot_angle": PAPER_FOOT_ANGLE}
+_TOP_TABLES = ("bike", *SEGMENTS, *SIDES, "motion", "pedal_forces", "environment")
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One rigid segment: `length` [m] proximal to distal joint, `mass` [kg], `com` [m] from
+    the proximal joint along the segment line, `inertia` [kg·m²] centroidal about z."""
+
+    length: float
+    mass: float
+    com: float
+    inertia: float
+
+
+@dataclass(frozen=True)
+class Leg:
+    thigh: Segment
+    shank: Segment
+    foot: Segment
+
+
+@dataclass(frozen=True)
+class Bike:
+    """`crank_length` [m] axis to spindle (L1/2); `hip_height` D1 [m] and `hip_setback` D2 [m]
+    locate the hip at (-D2, D1); `crank_inertia` [kg·m²]; `crank_mass` [kg] (on the axis)."""
+
+    crank_length: float
+    hip_height: float
+    hip_setback: float
+    crank_inertia: float = 0.0
+    crank_mass: float = 0.0
+
+
+@dataclass(frozen=True)
+class Motion:
+    """`cadence_rpm` [rev/min] (0: a static case), `step_deg` [deg] of the crank grid,
+    `foot_angle` = (A1, A2, A3) [rad] of eq. 5 for the right foot."""
+
+    cadence_rpm: float = 60.0
+    step_deg: float = 1.0
+    foot_angle: tuple[float, float, float] = PAPER_FOOT_ANGLE
+
+
+@dataclass(frozen=True)
+class Config:
+    bike: Bike
+    right: Leg
+    left: Leg
+    motion: Motion = field(default_factory=Motion)
+    pedal_forces_file: Path | None = None  # None: the embedded default forces
+    gravity: float = 9.81  # [m/s²]
+    source: Path | None = None  # the file it was read from
+
+    def leg(self, side: str) -> Leg:
+        return self.right if side == "right" else self.left
+
+    def with_motion(self, **changes) -> "Config":
+        """A copy with some `Motion` fields changed (validated like the file's)."""
+        where = "command line"
+        motion = replace(self.motion, **changes)
+        _check_motion(motion, where)
+        return replace(self, motion=motion)
+
+
+def load_config(path: str | Path | None = None) -> Config:
+    """Read and validate a config file; the embedded default case when `path` is None."""
+    path = Path(path) if path is not None else DEFAULT_CONFIG
+    if not path.is_file():
+        raise ConfigError(f"{path}: config file not found")
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read: {exc}") from None
+    return config_from_dict(raw, source=path)
+
+
+def config_from_dict(raw: dict, source: Path | None = None) -> Config:
+    """Build a `Config` from the parsed TOML tables (relative files are taken from `source`)."""
+    where = str(source) if source is not None else "config"
+    _check_keys(raw, _TOP_TABLES, where, "")
+    bike_raw = _table(raw, "bike", where, required=True)
+    _check_keys(bike_raw, (*_BIKE_REQUIRED, *_BIKE_OPTIONAL), where, "[bike] ")
+    bike = Bike(
+        **{k: _number(bike_raw, k, where, "bike") for k in _BIKE_REQUIRED},
+        **{k: _number(bike_raw, k, where, "bike", v) for k, v in _BIKE_OPTIONAL.items()},
+    )
+    _check_bike(bike, where)
+    legs = {side: _leg(raw, side, where) for side in SIDES}
+
+    motion_raw = _table(raw, "motion", where)
+    _check_keys(motion_raw, tuple(_MOTION_DEFAULTS), where, "[motion] ")
+    motion = Motion(
+        cadence_rpm=_number(motion_raw, "cadence_rpm", where, "motion", 60.0),
+        step_deg=_number(motion_raw, "step_deg", where, "motion", 1.0),
+        foot_angle=_triple(motion_raw, "foot_angle", where),
+    )
+    _check_motion(motion, where)
+
+    forces_raw = _table(raw, "pedal_forces", where)
+    _check_keys(forces_raw, ("file",), where, "[pedal_forces] ")
+    forces_file = None
+    if "file" in forces_raw:
+        if not isinstance(forces_raw["file"], str):
+            raise ConfigError(f"{where}: [pedal_forces] file: expected a path string")
+        forces_file = Path(forces_raw["file"])
+        if not forces_file.is_absolute() and source is not None:
+            forces_file = source.parent / forces_file
+        if not forces_file.is_file():
+            raise ConfigError(f"{where}: [pedal_forces] file: {forces_file} not found")
+
+    env_raw = _table(raw, "environment", where)
+    _check_keys(env_raw, ("gravity",), where, "[environment] ")
+    gravity = _number(env_raw, "gravity", where, "environment", 9.81)
+    if not 0.0 <= gravity < 100.0:
+        raise ConfigError(f"{where}: [environment] gravity = {gravity}: expected 0 to 100 m/s²")
+    return Config(bike, legs["right"], legs["left"], motion, forces_file, gravity, source)
+
+
+def _leg(raw: dict, side: str, where: str) -> Leg:
+    side_raw = _table(raw, side, where)
+    _check_keys(side_raw, SEGMENTS, where, f"[{side}] ")
+    segments = {}
+    for name in SEGMENTS:
+        shared = _table(raw, name, where)
+        own = _table(side_raw, name, where, prefix=f"{side}.")
+        _check_keys(shared, _SEGMENT_KEYS, where, f"[{name}] ")
+        _check_keys(own, _SEGMENT_KEYS, where, f"[{side}.{name}] ")
+        merged = {**shared, **own}
+        table = f"{side}.{name}" if own else name
+        values = {k: _number(merged, k, where, table) for k in _SEGMENT_KEYS}
+        segment = Segment(**values)
+        _check_segment(segment, where, f"{side} {name}")
+        segments[name] = segment
+    return Leg(**segments)
+
+
+def _check_bike(bike: Bike, where: str) -> None:
+    for key in ("crank_length", "hip_height"):
+        _positive(getattr(bike, key), where, f"[bike] {key}")
+    for key in ("crank_inertia", "crank_mass"):
+        if getattr(bike, key) < 0:
+            raise ConfigError(f"{where}: [bike] {key} = {getattr(bike, key)}: must not be negative")
+    for key in ("crank_length", "hip_height", "hip_setback"):
+        value = getattr(bike, key)
+        if abs(value) > 3.0:
+            raise ConfigError(
+                f"{where}: [bike] {key} = {value}: lengths are in metres"
+                f" (did you give millimetres? {value} mm = {value / 1000:g} m)"
+            )
+
+
+def _check_segment(seg: Segment, where: str, name: str) -> None:
+    for key in _SEGMENT_KEYS:
+        _positive(getattr(seg, key), where, f"{name} {key}")
+    if seg.length > 3.0:
+        raise ConfigError(
+            f"{where}: {name} length = {seg.length}: lengths are in metres"
+            f" (did you give millimetres? {seg.length} mm = {seg.length / 1000:g} m)"
+        )
+    if seg.com > seg.length:
+        raise ConfigError(
+            f"{where}: {name} com = {seg.com} m lies outside the segment (length {seg.length} m)"
+        )
+
+
+def _check_motion(motion: Motion, where: str) -> None:
+    if motion.cadence_rpm < 0:
+        raise ConfigError(f"{where}: [motion] cadence_rpm = {motion.cadence_rpm}: must be >= 0")
+    if motion.cadence_rpm > 300:
+        raise ConfigError(f"{where}: [motion] cadence_rpm = {motion.cadence_rpm}: above 300 rpm")
+    step = motion.step_deg
+    if not step > 0:
+        raise ConfigError(f"{where}: [motion] step_deg = {step}: must be > 0")
+    n = 360.0 / step
+    if step > 90 or abs(n - round(n)) > 1e-9 * n:
+        hint = " (it looks like a cadence in rpm)" if step in (60, 90, 120) else ""
+        raise ConfigError(
+            f"{where}: [motion] step_deg = {step}: must divide 360 into at least 4 steps{hint}"
+        )
+    if not all(math.isfinite(a) for a in motion.foot_angle):
+        raise ConfigError(f"{where}: [motion] foot_angle: values must be finite")
+
+
+def _table(raw: dict, key: str, where: str, required=False, prefix="") -> dict:
+    if key not in raw:
+        if required:
+            raise ConfigError(f"{where}: missing table [{prefix}{key}]")
+        return {}
+    if not isinstance(raw[key], dict):
+        raise ConfigError(f"{where}: [{prefix}{key}] must be a table, not a value")
+    return raw[key]
+
+
+def _check_keys(table: dict, allowed, where: str, label: str) -> None:
+    for key in table:
+        if key not in allowed:
+            close = difflib.get_close_matches(key, allowed, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else f" (expected one of {', '.join(allowed)})"
+            raise ConfigError(f"{where}: {label}unknown key '{key}'{hint}")
+
+
+def _number(table: dict, key: str, where: str, name: str, default=None) -> float:
+    if key not in table:
+        if default is None:
+            raise ConfigError(f"{where}: [{name}] missing key '{key}'")
+        return float(default)
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where}: [{name}] {key} = {value!r}: expected a number")
+    if not math.isfinite(value):
+        raise ConfigError(f"{where}: [{name}] {key} = {value}: must be finite")
+    return float(value)
+
+
+def _triple(table: dict, key: str, where: str) -> tuple[float, float, float]:
+    if key not in table:
+        return PAPER_FOOT_ANGLE
+    value = table[key]
+    if (
+        not isinstance(value, list)
+        or len(value) != 3
+        or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
+    ):
+        raise ConfigError(f"{where}: [motion] {key} = {value!r}: expected [A1, A2, A3] in rad")
+    return tuple(float(v) for v in value)
+
+
+def _positive(value: float, where: str, label: str) -> None:
+    if not value > 0:
+        raise ConfigError(f"{where}: {label} = {value}: must be > 0")

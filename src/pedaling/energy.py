@@ -1,0 +1,31 @@
+"""Joint powers and the rate of change of the linkage's energy: the power balance of
+CONVENTIONS.md, Σ_j P_j = d/dt (kinetic + potential energy), holds for any correct solver."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .linkage import CRANK, LEG_BODIES, Linkage
+from .points import leg_points
+from .result import JOINT_BODIES, JOINT_NAMES, Result
+
+
+def joint_powers(result: Result) -> dict[str, np.ndarray]:
+    """P_j = M_j (ω_distal − ω_proximal) [W] per joint, with ω = −φ̇ (clockwise angles)."""
+    omega = -result.angles("d")
+    return {j: result[f"M_{j}"] * (omega[:, JOINT_BODIES[j][1]] - omega[:, JOINT_BODIES[j][0]])
+            for j in JOINT_NAMES}
+
+
+def energy_rate(linkage: Linkage, result: Result) -> np.ndarray:
+    """d/dt (kinetic + potential energy) [W] of bodies 1..7 from the result's kinematics:
+    Σ_b m_b v_b·a_b + I_b ω_b α_b + m_b g v_b,y (the crank's centre of mass is on its axis)."""
+    phi, dphi, ddphi = result.angles(), result.angles("d"), result.angles("dd")
+    rate = linkage.I[CRANK] * dphi[:, CRANK] * ddphi[:, CRANK]
+    for side, bodies in LEG_BODIES.items():
+        points = leg_points(linkage, side, phi, dphi, ddphi)
+        for body, name in zip(bodies, ("com_thigh", "com_shank", "com_foot")):
+            p = points[name]
+            rate = rate + linkage.m[body] * (np.einsum("ni,ni->n", p.v, p.a) + linkage.g * p.v[:, 1])
+            rate = rate + linkage.I[body] * dphi[:, body] * ddphi[:, body]
+    return rate

@@ -1,0 +1,36 @@
+"""The reference solver: the paper's method written by hand with numpy, the oracle of the tests."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..linkage import Linkage
+from ..motion import Motion
+from ..result import Result
+from .dynamics import JOINTS, inverse_dynamics
+from .kinematics import solve_kinematics
+
+# The paper's joint-force names (see dynamics.py) and the CONVENTIONS joint names.
+CONVENTIONS_NAME = {"R1": "crank", "R5": "hip_R", "R45": "knee_R", "R24": "ankle_R",
+                    "R7": "hip_L", "R67": "knee_L", "R36": "ankle_L"}
+
+
+def body_angles(q, theta) -> np.ndarray:
+    """Body-indexed (N, 8) array: column 0 ground, 1..3 = q1..q3, 4..7 = theta4..theta7."""
+    return np.column_stack((np.zeros(q.shape[0]), q, theta))
+
+
+def solve(linkage: Linkage, motion: Motion, pedal_forces: np.ndarray) -> Result:
+    """Kinematics (eqs. 1-15) then Newton-Euler (eqs. 16-22) at every frame of `motion`."""
+    theta, dtheta, ddtheta = solve_kinematics(
+        linkage, motion.q, motion.dq, motion.ddq, motion.crank_angle_deg
+    )
+    phi = body_angles(motion.q, theta)
+    dphi = body_angles(motion.dq, dtheta)
+    ddphi = body_angles(motion.ddq, ddtheta)
+    R, M = inverse_dynamics(linkage, phi, dphi, ddphi, pedal_forces)
+    names = [CONVENTIONS_NAME[name] for name, _, _ in JOINTS]
+    moments = {name: M[:, j] for j, name in enumerate(names)}
+    reactions = {name: R[:, j] for j, name in enumerate(names)}
+    return Result.from_solution(motion.crank_angle_deg, motion.time_s, phi, dphi, ddphi,
+                                pedal_forces, moments, reactions, solver="reference")

@@ -1,0 +1,150 @@
+"""The paper's kinematic analysis, equation by equation (sections 2.1-2.3).
+
+Generalized coordinates q = (q1, q2, q3), dependent θ = (theta4, theta5, theta6, theta7).
+Position: Newton-Raphson on the loop functions f1..f4 (eqs. 1-4). Velocity: θ̇ = K q̇ with the
+velocity coefficient matrix K = −J⁻¹B (eqs. 9-12). Acceleration: θ̈ = Σ_i q̇_i L_i q̇ + K q̈
+(eq. 13) with L_i = ∂K/∂q_i (eq. 14). Every function works on N frames at once.
+
+Decision on eq. 15: differentiating J K = −B along q_i gives
+L_i = −J⁻¹ (∂B/∂q_i + (dJ/dq_i) K), where dJ/dq_i = Σ_k (∂J/∂θ_k) K_ki because J depends on q_i
+through θ(q). The paper prints +∂B/∂q_i inside the bracket with an overall +J⁻¹, which flips
+the sign of the ∂B term; the test against finite differences of K confirms the form used here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..closure import assemble_leg, warn_near_extension, wrap
+from ..errors import ConvergenceError
+from ..linkage import Linkage
+
+TOLERANCE = 1e-13  # [m] largest loop-function residual accepted (issue 2)
+MAX_ITERATIONS = 30
+# Columns of θ: theta4 right shank, theta5 right thigh, theta6 left shank, theta7 left thigh.
+
+
+def loop_functions(lk: Linkage, q, theta):
+    """f1..f4 [m] (eqs. 1-4), shape (N, 4)."""
+    L, D1, D2 = lk.L, lk.D1, lk.D2
+    q1, q2, q3 = q.T
+    t4, t5, t6, t7 = theta.T
+    return np.column_stack((
+        +(L[1] / 2) * np.sin(q1) - L[2] * np.sin(q2) - L[4] * np.sin(t4) - L[5] * np.sin(t5) + D2,  # eq. 1
+        +(L[1] / 2) * np.cos(q1) - L[2] * np.cos(q2) - L[4] * np.cos(t4) - L[5] * np.cos(t5) - D1,  # eq. 2
+        -(L[1] / 2) * np.sin(q1) - L[3] * np.sin(q3) - L[6] * np.sin(t6) - L[7] * np.sin(t7) + D2,  # eq. 3
+        -(L[1] / 2) * np.cos(q1) - L[3] * np.cos(q3) - L[6] * np.cos(t6) - L[7] * np.cos(t7) - D1,  # eq. 4
+    ))
+
+
+def _theta_lengths(lk: Linkage) -> np.ndarray:
+    return lk.L[[4, 5, 6, 7]]
+
+
+def _leg_rows():
+    """Row of f_x and f_y for each θ column (right leg rows 0-1, left 2-3)."""
+    return np.array([0, 0, 2, 2]), np.array([1, 1, 3, 3])
+
+
+def jacobian_J(lk: Linkage, theta):
+    """J = ∂f/∂θ (eq. 10), shape (N, 4, 4)."""
+    n, lengths = theta.shape[0], _theta_lengths(lk)
+    rx, ry = _leg_rows()
+    J = np.zeros((n, 4, 4))
+    cols = np.arange(4)
+    J[:, rx, cols] = -lengths * np.cos(theta)
+    J[:, ry, cols] = +lengths * np.sin(theta)
+    return J
+
+
+def jacobian_B(lk: Linkage, q):
+    """B = ∂f/∂q (eq. 10), shape (N, 4, 3)."""
+    L = lk.L
+    q1, q2, q3 = q.T
+    B = np.zeros((q.shape[0], 4, 3))
+    B[:, 0, 0], B[:, 1, 0] = (L[1] / 2) * np.cos(q1), -(L[1] / 2) * np.sin(q1)
+    B[:, 2, 0], B[:, 3, 0] = -(L[1] / 2) * np.cos(q1), (L[1] / 2) * np.sin(q1)
+    B[:, 0, 1], B[:, 1, 1] = -L[2] * np.cos(q2), L[2] * np.sin(q2)
+    B[:, 2, 2], B[:, 3, 2] = -L[3] * np.cos(q3), L[3] * np.sin(q3)
+    return B
+
+
+def dB_dq(lk: Linkage, q):
+    """∂B/∂q_i for i = 1, 2, 3, shape (N, 3, 4, 3) (index 1 is i)."""
+    L = lk.L
+    q1, q2, q3 = q.T
+    dB = np.zeros((q.shape[0], 3, 4, 3))
+    h = L[1] / 2
+    dB[:, 0, :, 0] = np.column_stack((-h * np.sin(q1), -h * np.cos(q1), h * np.sin(q1), h * np.cos(q1)))
+    dB[:, 1, 0, 1], dB[:, 1, 1, 1] = L[2] * np.sin(q2), L[2] * np.cos(q2)
+    dB[:, 2, 2, 2], dB[:, 2, 3, 2] = L[3] * np.sin(q3), L[3] * np.cos(q3)
+    return dB
+
+
+def dJ_dq(lk: Linkage, theta, K):
+    """dJ/dq_i = Σ_k (∂J/∂θ_k) K_ki, shape (N, 3, 4, 4): ∂J/∂θ_k changes column k only."""
+    n, lengths = theta.shape[0], _theta_lengths(lk)
+    rx, ry = _leg_rows()
+    cols = np.arange(4)
+    dJ = np.zeros((n, 3, 4, 4))
+    # column k of dJ/dq_i is (L_k sin θ_k, L_k cos θ_k) K_ki on that leg's two rows
+    dJ[:, :, rx, cols] = (lengths * np.sin(theta))[:, None, :] * K.transpose(0, 2, 1)
+    dJ[:, :, ry, cols] = (lengths * np.cos(theta))[:, None, :] * K.transpose(0, 2, 1)
+    return dJ
+
+
+def newton_raphson(lk: Linkage, q, theta0, tol=TOLERANCE, max_iterations=MAX_ITERATIONS):
+    """θ [rad] with |f(q, θ)| < `tol` [m] at every frame, from the start `theta0` (N, 4).
+
+    Returns (theta, iterations). Raises ConvergenceError naming the frames that did not converge.
+    """
+    theta = np.array(theta0, dtype=float)
+    for iteration in range(max_iterations + 1):
+        f = loop_functions(lk, q, theta)
+        residual = np.abs(f).max(axis=1)
+        if residual.max() < tol:
+            return theta, iteration
+        if iteration == max_iterations:
+            break
+        theta -= np.linalg.solve(jacobian_J(lk, theta), f[..., None])[..., 0]
+    bad = np.flatnonzero(residual >= tol)
+    raise ConvergenceError(
+        f"Newton-Raphson on the loop equations did not converge at {bad.size} frame(s), first at"
+        f" q1 = {np.degrees(q[bad[0], 0]):g}° (residual {residual[bad[0]]:.3g} m after"
+        f" {max_iterations} iterations)"
+    )
+
+
+def velocity_coefficients(J, B):
+    """K = −J⁻¹B (eq. 12), shape (N, 4, 3)."""
+    return -np.linalg.solve(J, B)
+
+
+def L_matrices(lk: Linkage, q, theta, J, K):
+    """L_i = ∂K/∂q_i = −J⁻¹ (∂B/∂q_i + (dJ/dq_i) K) (eqs. 14-15), shape (N, 3, 4, 3)."""
+    bracket = dB_dq(lk, q) + dJ_dq(lk, theta, K) @ K[:, None]
+    return -np.linalg.solve(J[:, None], bracket)
+
+
+def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
+    """θ, θ̇, θ̈ (each (N, 4)) from q, q̇, q̈ (each (N, 3)).
+
+    Newton-Raphson starts from the closed-form assembly on the knee-forward branch (exact for
+    this planar geometry, so it meets the tolerance in at most one step) at every frame.
+    """
+    t4, t5 = assemble_leg(lk, "right", q[:, 0], q[:, 1], angles_deg)
+    t6, t7 = assemble_leg(lk, "left", q[:, 0], q[:, 2], angles_deg)
+    theta, _ = newton_raphson(lk, q, np.column_stack((t4, t5, t6, t7)))
+    theta = wrap(theta)
+    J = jacobian_J(lk, theta)
+    if angles_deg is not None:
+        for side, a in (("right", 0), ("left", 2)):  # J is block-diagonal, one 2×2 per leg
+            cond = np.linalg.cond(J[:, a:a + 2, a:a + 2])
+            warn_near_extension(side, theta[:, a], theta[:, a + 1], cond, angles_deg)
+    K = velocity_coefficients(J, jacobian_B(lk, q))
+    dtheta = (K @ dq[..., None])[..., 0]  # eq. 11
+    L = L_matrices(lk, q, theta, J, K)
+    # eq. 13: θ̈ = Σ_i q̇_i L_i q̇ + K q̈
+    quadratic = np.einsum("ni,nijk,nk->nj", dq, L, dq)
+    ddtheta = quadratic + (K @ ddq[..., None])[..., 0]
+    return theta, dtheta, ddtheta

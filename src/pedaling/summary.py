@@ -1,0 +1,39 @@
+"""Cycle summaries of a result: extremes of the anatomical moments, mean crank torque and power."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .result import ANATOMICAL, Result
+
+
+def cycle_mean(result: Result, values: np.ndarray) -> float:
+    """Mean over the cycle [unit of values]: the integral over crank angle divided by its span."""
+    angle = result["crank_angle_deg"]
+    return float(np.trapezoid(values, angle) / (angle[-1] - angle[0]))
+
+
+def crank_power(result: Result) -> np.ndarray:
+    """Propulsive crank power M_crank·q̇1 [W], positive when the pedal forces drive the crank."""
+    return result["M_crank"] * result["dq1"]
+
+
+def summary_rows(result: Result) -> list[tuple[str, float, float, float, float]]:
+    """(moment, max [N·m], its crank angle [deg], min [N·m], its crank angle [deg]) per moment."""
+    rows = []
+    angle = result["crank_angle_deg"]
+    for side in ("R", "L"):
+        for name in ANATOMICAL:
+            v = result[f"{name}_{side}"]
+            hi, lo = int(np.argmax(v)), int(np.argmin(v))
+            rows.append((f"{name}_{side}", float(v[hi]), float(angle[hi]), float(v[lo]), float(angle[lo])))
+    return rows
+
+
+def format_summary(result: Result) -> str:
+    lines = [f"{'moment [N·m]':<26}{'max':>9}{'at':>7}{'min':>9}{'at':>7}"]
+    for name, hi, at_hi, lo, at_lo in summary_rows(result):
+        lines.append(f"{name:<26}{hi:9.2f}{at_hi:6.0f}°{lo:9.2f}{at_lo:6.0f}°")
+    lines.append(f"mean crank torque  {cycle_mean(result, result['M_crank']):8.2f} N·m")
+    lines.append(f"mean crank power   {cycle_mean(result, crank_power(result)):8.2f} W")
+    return "\n".join(lines)
