@@ -47,6 +47,36 @@ def cmd_solve(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    from .compare import differences, format_differences
+
+    config = _config(args)
+    a = solve(config, "pinocchio", forces=args.forces)
+    b = solve(config, "reference", forces=args.forces)
+    rows = differences(a, b)
+    print(f"pinocchio vs reference, {args.config or 'the embedded default case'}, {len(a)} frames")
+    print(format_differences(rows))
+    failed = [name for name, diff, tol in rows if diff > tol]
+    if failed:
+        print(f"{len(failed)} column(s) exceed their tolerance: {', '.join(failed)}")
+        return 1
+    print(f"all {len(rows)} columns within tolerance")
+    return 0
+
+
+def cmd_urdf(args) -> int:
+    from .pinocchio_solver.urdf import urdf_text
+    from .tables import write_text_atomic
+
+    text = urdf_text(load_config(args.config))
+    if args.out:
+        write_text_atomic(args.out, text)
+        print(f"wrote {args.out}")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pedaling", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"pedaling {__version__}")
@@ -57,6 +87,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, metavar="DEG", help="crank-angle step [deg]")
     p.add_argument("--out", type=Path, metavar="CSV", help="write the result table here")
     p.set_defaults(run=cmd_solve)
+    p = sub.add_parser("compare", help="both solvers side by side, largest difference per column")
+    _common(p, solver=False)
+    p.set_defaults(run=cmd_compare)
+    p = sub.add_parser("urdf", help="write the URDF of the open tree for a config")
+    p.add_argument("--config", type=Path, help="config TOML (default: the embedded default case)")
+    p.add_argument("--out", type=Path, help="output file (default: standard output)")
+    p.set_defaults(run=cmd_urdf)
     return parser
 
 

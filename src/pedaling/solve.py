@@ -9,7 +9,6 @@ import numpy as np
 from .config import Config, load_config
 from .errors import PedalingError
 from .forces import default_pedal_forces, pedal_forces_from_csv
-from .linkage import Linkage
 from .motion import Motion, constant_cadence
 from .result import Result
 
@@ -44,10 +43,9 @@ def solve(config: Config | None = None, solver: str = DEFAULT_SOLVER, *, forces=
     if solver not in SOLVERS:
         raise PedalingError(f"unknown solver {solver!r} (expected one of {', '.join(SOLVERS)})")
     motion = motion if motion is not None else constant_cadence(config)
-    linkage = Linkage.from_config(config)
     pedal_forces = pedal_forces_for(config, motion, forces)
     if solver == "reference":
         from .reference import solve as run
     else:
         from .pinocchio_solver import solve as run
-    return run(linkage, motion, pedal_forces)
+    return run(config, motion, pedal_forces)

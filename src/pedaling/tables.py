@@ -63,8 +63,22 @@ def read_numeric_csv(path: str | Path, required=(), alternatives=()) -> dict[str
 
 
 def write_csv_atomic(path: str | Path, header: list[str], data: np.ndarray) -> None:
-    """Write `data` (N, len(header)) as CSV to a temporary file, then rename it onto `path`,
-    so that a failing run never leaves a half-written file or spoils an existing one."""
+    """Write `data` (N, len(header)) as CSV, atomically (see `write_atomic`)."""
+
+    def body(stream):
+        stream.write(",".join(header) + "\n")
+        np.savetxt(stream, data, delimiter=",", fmt="%.17g")
+
+    write_atomic(path, body)
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    write_atomic(path, lambda stream: stream.write(text))
+
+
+def write_atomic(path: str | Path, body) -> None:
+    """Write through `body(stream)` to a temporary file beside `path`, then rename it onto
+    `path`, so that a failing run never leaves a half-written file or spoils an existing one."""
     path = Path(path)
     if path.is_dir():
         raise PedalingError(f"{path}: is a folder, expected a file name for the CSV")
@@ -73,9 +87,8 @@ def write_csv_atomic(path: str | Path, header: list[str], data: np.ndarray) -> N
         raise PedalingError(f"{path}: folder {folder} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "w", newline="") as stream:
-            stream.write(",".join(header) + "\n")
-            np.savetxt(stream, data, delimiter=",", fmt="%.17g")
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as stream:
+            body(stream)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

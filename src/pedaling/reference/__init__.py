@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..config import Config
 from ..linkage import Linkage
 from ..motion import Motion
 from ..result import Result
@@ -20,8 +21,9 @@ def body_angles(q, theta) -> np.ndarray:
     return np.column_stack((np.zeros(q.shape[0]), q, theta))
 
 
-def solve(linkage: Linkage, motion: Motion, pedal_forces: np.ndarray) -> Result:
+def solve(config: Config, motion: Motion, pedal_forces: np.ndarray) -> Result:
     """Kinematics (eqs. 1-15) then Newton-Euler (eqs. 16-22) at every frame of `motion`."""
+    linkage = Linkage.from_config(config)
     theta, dtheta, ddtheta = solve_kinematics(
         linkage, motion.q, motion.dq, motion.ddq, motion.crank_angle_deg
     )
