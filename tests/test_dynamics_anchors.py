@@ -1,4 +1,5 @@
-"""The paper's Newton-Euler solution (eqs. 16-22) on analytic anchor cases and identities."""
+"""Both solvers on analytic anchor cases (static legs) and identities (crank torque, power
+balance, pedal-frame input) of the paper's Newton-Euler formulation (eqs. 16-22)."""
 
 import math
 
@@ -11,6 +12,8 @@ from pedaling.energy import energy_rate, joint_powers
 from pedaling.forces import global_to_pedal_frame
 from pedaling.linkage import Linkage
 from riders import random_riders
+
+SOLVERS = ["reference", "pinocchio"]
 
 
 def _static(raw_or_config, gravity):
@@ -35,7 +38,7 @@ def _hanging_leg_moments(lk, r, side):
     return hip, knee, ankle
 
 
-@pytest.mark.parametrize("solver", ["reference"])
+@pytest.mark.parametrize("solver", SOLVERS)
 def test_static_leg_under_gravity_carries_the_hand_computed_gravity_moments(default_config, solver):
     config = _static(default_config, 9.81)
     n = 361
@@ -51,7 +54,7 @@ def test_static_leg_under_gravity_carries_the_hand_computed_gravity_moments(defa
     np.testing.assert_allclose(r["M_crank"], 0.0, atol=1e-12)
 
 
-@pytest.mark.parametrize("solver", ["reference"])
+@pytest.mark.parametrize("solver", SOLVERS)
 def test_static_crank_under_known_pedal_force_without_gravity(default_config, solver):
     """Every joint moment is the moment of the pedal force about that joint: M = (P − j) × F."""
     config = _static(default_config, 0.0)
@@ -79,7 +82,7 @@ def test_static_crank_under_known_pedal_force_without_gravity(default_config, so
     np.testing.assert_allclose(r["Rx_crank"], -(F[:, 0] + F[:, 2]), atol=1e-10)
 
 
-@pytest.mark.parametrize("solver", ["reference"])
+@pytest.mark.parametrize("solver", SOLVERS)
 def test_crank_torque_equals_propulsive_torque_of_pedal_forces_at_constant_cadence(solver):
     for raw in random_riders(5, 4):
         config = config_from_dict(raw)
@@ -92,7 +95,7 @@ def test_crank_torque_equals_propulsive_torque_of_pedal_forces_at_constant_caden
         np.testing.assert_allclose(r["M_crank"], propulsive, rtol=0, atol=1e-10)
 
 
-@pytest.mark.parametrize("solver", ["reference"])
+@pytest.mark.parametrize("solver", SOLVERS)
 def test_summed_joint_power_equals_energy_rate_at_every_frame(default_config, solver):
     for config in [default_config] + [config_from_dict(r) for r in random_riders(7, 5)]:
         r = pedaling.solve(config, solver)

@@ -1,0 +1,156 @@
+"""The Pinocchio solver: its model against the config, its constraint Jacobian against finite
+differences, RNEA identities, and every result column against the reference solver."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import pedaling
+from pedaling.config import config_from_dict
+from pedaling.motion import constant_cadence
+from pedaling.pinocchio_solver import build
+from pedaling.pinocchio_solver.dynamics import PedalForceMap
+from pedaling.pinocchio_solver.kinematics import LoopKinematics
+from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute
+from pedaling.pinocchio_solver.urdf import urdf_text
+from pedaling.compare import TOLERANCE, column_kind
+from conftest import PROJECT
+from riders import random_riders
+
+
+def _assert_solvers_agree(config, forces=None):
+    a = pedaling.solve(config, "pinocchio", forces=forces)
+    b = pedaling.solve(config, "reference", forces=forces)
+    assert a.names == b.names == list(pedaling.COLUMNS)
+    for name in a.names:
+        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=TOLERANCE[column_kind(name)],
+                                   err_msg=name)
+
+
+def test_pinocchio_matches_reference_on_every_column_for_the_default_case(default_config):
+    _assert_solvers_agree(default_config)
+
+
+@pytest.mark.parametrize("raw", random_riders(2026, 20), ids=lambda r: f"{r['motion']['cadence_rpm']:.0f}rpm")
+def test_pinocchio_matches_reference_on_random_riders(raw):
+    _assert_solvers_agree(config_from_dict(raw))
+
+
+def test_random_riders_span_asymmetric_legs_and_cadences_0_to_120():
+    riders = random_riders(2026, 20)
+    cadences = [r["motion"]["cadence_rpm"] for r in riders]
+    assert min(cadences) == 0.0 and max(cadences) > 100
+    assert sum("left" in r for r in riders) >= 10
+
+
+def _closed_states(config, every=15):
+    result = pedaling.solve(config, "reference")
+    names = ("q1", "q2", "q3", "theta4", "theta5", "theta6", "theta7")
+    for k in range(0, len(result), every):
+        yield tuple(result[c][k] for c in names), tuple(result["d" + c][k] for c in names), \
+            tuple(result["dd" + c][k] for c in names)
+
+
+def _qva(pm, state):
+    angles, rates, accs = state
+    q = pm.configuration(joint_angles_from_absolute(*angles))
+    v, a = np.zeros(pm.model.nv), np.zeros(pm.model.nv)
+    for src, dst in ((rates, v), (accs, a)):
+        for name, value in joint_angles_from_absolute(*src).items():
+            dst[pm.idx_v(name)] = value
+    return q, v, a
+
+
+def test_constraint_jacobian_matches_central_differences_of_the_residual(default_config):
+    pm = build(default_config)
+    kin = LoopKinematics(pm)
+    h = 1e-7
+    for state in _closed_states(default_config, every=45):
+        q, _, _ = _qva(pm, state)
+        residual, Jc = kin.constraint_rows(q)
+        assert np.abs(residual).max() < 1e-12
+        fd = np.zeros_like(Jc)
+        for i in range(pm.model.nv):
+            dv = np.zeros(pm.model.nv); dv[i] = h
+            fd[:, i] = (kin.constraint_rows(pin.integrate(pm.model, q, dv))[0]
+                        - kin.constraint_rows(pin.integrate(pm.model, q, -dv))[0]) / (2 * h)
+        np.testing.assert_allclose(Jc, fd, rtol=0, atol=1e-8)
+
+
+def test_model_has_nq_8_nv_7_and_joint_ids_found_by_name(default_config):
+    pm = build(default_config)
+    assert (pm.model.nq, pm.model.nv) == (8, 7)  # the continuous crank: (cos, sin)
+    assert sorted(pm.idx_v(n) for n in JOINTS) == list(range(7))
+    assert all(pm.model.names[pm.joint_id[n]] == n for n in JOINTS)
+
+
+def test_rnea_at_rest_equals_generalized_gravity(default_config):
+    pm = build(default_config)
+    data = pm.model.createData()
+    zero = np.zeros(pm.model.nv)
+    for state in _closed_states(default_config, every=30):
+        q, _, _ = _qva(pm, state)
+        np.testing.assert_allclose(pin.rnea(pm.model, data, q, zero, zero),
+                                   pin.computeGeneralizedGravity(pm.model, data, q), rtol=0, atol=1e-12)
+
+
+def test_rnea_with_pedal_forces_equals_rnea_minus_constraint_jacobian_transpose_lambda(default_config):
+    """tau = rnea(q, v, a) − Jcᵀ λ with λ the force on each foot in its crank pin's frame."""
+    pm = build(default_config)
+    kin = LoopKinematics(pm)
+    fmap = PedalForceMap(pm)
+    rng = np.random.default_rng(3)
+    for state in _closed_states(default_config, every=40):
+        q, v, a = _qva(pm, state)
+        F = rng.uniform(-300, 300, 4)
+        pin.computeJointJacobians(pm.model, kin.data, q)
+        tau_ext = pin.rnea(pm.model, kin.data, q, v, a, fmap.external_forces(kin.data, F)).copy()
+        tau = pin.rnea(pm.model, kin.data, q, v, a).copy()
+        pin.computeJointJacobians(pm.model, kin.data, q)
+        for c, cd, cols in zip(pm.constraints, kin.cdata, ((0, 1), (2, 3))):
+            c.calc(pm.model, kin.data, cd)
+            Jc = c.jacobian(pm.model, kin.data, cd)
+            R_crank = cd.oMc1.rotation
+            lam = R_crank.T @ np.array([-F[cols[0]], -F[cols[1]], 0.0])
+            tau -= Jc.T @ lam
+        np.testing.assert_allclose(tau_ext, tau, rtol=0, atol=1e-10)
+
+
+def test_urdf_inertias_and_frames_match_the_config(default_config):
+    pm = build(default_config)
+    model = pm.model
+    bike = default_config.bike
+    for s, side in (("R", "right"), ("L", "left")):
+        leg = default_config.leg(side)
+        for joint, seg in ((f"hip_{s}", leg.thigh), (f"knee_{s}", leg.shank), (f"ankle_{s}", leg.foot)):
+            inertia = model.inertias[pm.joint_id[joint]]
+            assert inertia.mass == pytest.approx(seg.mass, rel=1e-15)
+            np.testing.assert_allclose(inertia.lever, [0, seg.com, 0], atol=1e-15)
+            assert inertia.inertia[2, 2] == pytest.approx(seg.inertia, rel=1e-14)  # about the com
+        placements = {n: model.jointPlacements[pm.joint_id[n]].translation for n in JOINTS}
+        np.testing.assert_allclose(placements[f"hip_{s}"], [-bike.hip_setback, bike.hip_height, 0])
+        np.testing.assert_allclose(placements[f"knee_{s}"], [0, leg.thigh.length, 0])
+        np.testing.assert_allclose(placements[f"ankle_{s}"], [0, leg.shank.length, 0])
+        spindle = model.frames[model.getFrameId(f"spindle_{s}")]
+        np.testing.assert_allclose(spindle.placement.translation, [0, leg.foot.length, 0])
+        pin_frame = model.frames[model.getFrameId(f"pin_{s}")]
+        sign = 1 if s == "R" else -1
+        np.testing.assert_allclose(pin_frame.placement.translation, [0, sign * bike.crank_length, 0])
+    np.testing.assert_allclose(model.gravity.linear, [0, -default_config.gravity, 0])
+
+
+def test_committed_default_urdf_is_what_the_generator_makes_today(default_config):
+    committed = (PROJECT / "models" / "default.urdf").read_text()
+    assert committed == urdf_text(default_config), "regenerate: uv run pedaling urdf --out models/default.urdf"
+
+
+def test_compare_command_exits_0_and_lists_every_column():
+    run = subprocess.run([sys.executable, "-m", "pedaling.cli", "compare"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    for name in pedaling.COLUMNS:
+        assert f"\n{name} " in run.stdout
+    assert "all 54 columns within tolerance" in run.stdout
