@@ -32,6 +32,7 @@ _SEGMENT_KEYS = ("length", "mass", "com", "inertia")
 _BIKE_REQUIRED = ("crank_length", "hip_height", "hip_setback")
 _BIKE_OPTIONAL = {"crank_inertia": 0.0, "crank_mass": 0.0}
 _MOTION_DEFAULTS = {"cadence_rpm": 60.0, "step_deg": 1.0, "foot_angle": PAPER_FOOT_ANGLE}
+MAX_STEP_DEG = 10.0  # coarser grids do not resolve the cycle
 _TOP_TABLES = ("bike", *SEGMENTS, *SIDES, "motion", "pedal_forces", "environment")
 
 
@@ -207,11 +208,13 @@ def _check_motion(motion: Motion, where: str) -> None:
     step = motion.step_deg
     if not step > 0:
         raise ConfigError(f"{where}: [motion] step_deg = {step}: must be > 0")
+    if step > MAX_STEP_DEG:
+        hint = " (it looks like a cadence in rpm: the cadence is cadence_rpm)" if step >= 20 else ""
+        raise ConfigError(f"{where}: [motion] step_deg = {step}: at most {MAX_STEP_DEG:g}°{hint}")
     n = 360.0 / step
-    if step > 90 or abs(n - round(n)) > 1e-9 * n:
-        hint = " (it looks like a cadence in rpm)" if step in (60, 90, 120) else ""
+    if abs(n - round(n)) > 1e-9 * n:
         raise ConfigError(
-            f"{where}: [motion] step_deg = {step}: must divide 360 into at least 4 steps{hint}"
+            f"{where}: [motion] step_deg = {step}: must divide 360 (e.g. 0.5, 1, 2, 5)"
         )
     if not all(math.isfinite(a) for a in motion.foot_angle):
         raise ConfigError(f"{where}: [motion] foot_angle: values must be finite")

@@ -1,0 +1,106 @@
+"""`pedaling solve` as a user runs it: the summary, the CSV, and bad input of many kinds, each
+a one-line error, exit code 2, no traceback, and any existing output file left untouched."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pedaling.cli import main
+from pedaling.config import DEFAULT_CONFIG
+
+BASE = DEFAULT_CONFIG.read_text()
+HEADER = "crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L"
+
+
+def _good_rows(step=10):
+    angles = np.arange(0, 361, step)
+    return [f"{a},{10 + a / 100},{-200},{5},{-50}" for a in angles[:-1]] + [f"360,10,-200,5,-50"]
+
+
+def test_solve_prints_the_summary_of_the_default_case():
+    run = subprocess.run([sys.executable, "-m", "pedaling.cli", "solve"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    for word in ("pinocchio solver", "361 frames", "knee_extension_R", "ankle_plantarflexion_L",
+                 "mean crank torque", "mean crank power"):
+        assert word in run.stdout
+    torque = float(run.stdout.split("mean crank torque")[1].split()[0])
+    assert 21.0 < torque < 22.2  # the Park et al. data: 21.6 N·m for both legs (shared README)
+
+
+def test_solve_writes_the_csv_with_out(tmp_path, capsys):
+    out = tmp_path / "r.csv"
+    assert main(["solve", "--solver", "reference", "--step", "2", "--cadence", "90", "--out", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    assert len(lines) == 182 and lines[0].startswith("crank_angle_deg,time_s,q1,q2,q3,theta4")
+    assert not list(tmp_path.glob(".*tmp"))  # no temporary file left behind
+
+
+def _config(tmp_path, old, new):
+    assert old in BASE
+    path = tmp_path / "c.toml"
+    path.write_text(BASE.replace(old, new, 1))
+    return ["--config", str(path)]
+
+
+def _forces(tmp_path, lines):
+    path = tmp_path / "f.csv"
+    path.write_text("\n".join(lines) + "\n")
+    return ["--forces", str(path)]
+
+
+CASES = {
+    "missing config": (lambda t: ["--config", str(t / "none.toml")], "config file not found"),
+    "unknown key": (lambda t: _config(t, "hip_setback ", "hip_setbak "), "did you mean 'hip_setback'"),
+    "bad toml": (lambda t: _config(t, "[motion]", "[motion"), "not valid TOML"),
+    "crank in mm": (lambda t: _config(t, "crank_length  = 0.170", "crank_length = 170"), "millimetres"),
+    "step like rpm": (lambda t: _config(t, "step_deg    = 1.0", "step_deg = 60"), "cadence in rpm"),
+    "com outside": (lambda t: _config(t, "com     = 0.193512", "com = 0.9"), "outside the segment"),
+    "negative mass": (lambda t: _config(t, "mass    = 3.160900", "mass = -3"), "must be > 0"),
+    "cannot reach": (lambda t: _config(t, "hip_height    = 0.710746", "hip_height = 0.95"),
+                     "right leg cannot reach the pedal at crank angle"),
+    "missing forces": (lambda t: ["--forces", str(t / "none.csv")], "file not found"),
+    "missing column": (lambda t: _forces(t, ["crank_angle_deg,Fx_R,Fy_R,Fx_L", "0,1,2,3"]), "missing column 'Fy_L'"),
+    "nan": (lambda t: _forces(t, [HEADER] + _good_rows()[:5] + ["50,nan,1,1,1"] + _good_rows()[6:]),
+            "row 7, column 'Fx_R': nan is not finite"),
+    "text": (lambda t: _forces(t, [HEADER] + _good_rows()[:3] + ["30,1,abc,1,1"] + _good_rows()[4:]),
+             "row 5, column 'Fy_R': 'abc' is not a number"),
+    "decreasing": (lambda t: _forces(t, [HEADER] + _good_rows()[:4] + ["15,1,1,1,1"] + _good_rows()[4:]),
+                   "crank_angle_deg decreases"),
+    "gap": (lambda t: _forces(t, [HEADER] + _good_rows()[:10]), "do not cover the cycle"),
+    "empty": (lambda t: _forces(t, [""]), "empty file"),
+    "header only": (lambda t: _forces(t, [HEADER]), "no data rows"),
+    "not periodic": (lambda t: _forces(t, [HEADER] + _good_rows()[:-1] + ["360,99,1,1,1"]), "must repeat the first"),
+    "step arg": (lambda t: ["--step", "7"], "must divide 360"),
+    "cadence arg": (lambda t: ["--cadence", "-5"], "must be >= 0"),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bad_input_exits_2_with_a_one_line_error_and_keeps_the_output_file(tmp_path, capsys, case):
+    make_args, message = CASES[case]
+    out = tmp_path / "precious.csv"
+    out.write_text("the user's earlier result\n")
+    code = main(["solve", *make_args(tmp_path), "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 2
+    lines = captured.err.strip().splitlines()
+    assert lines[-1].startswith("error: ") and message in lines[-1], captured.err
+    assert "Traceback" not in captured.err
+    assert out.read_text() == "the user's earlier result\n"
+
+
+def test_bad_input_in_a_real_process_prints_no_traceback(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text(BASE.replace("[bike]", "[bike]\nsaddle = 1"))
+    run = subprocess.run([sys.executable, "-m", "pedaling.cli", "solve", "--config", str(path)],
+                         capture_output=True, text=True)
+    assert run.returncode == 2
+    assert run.stderr.startswith("error: ") and "Traceback" not in run.stderr
+    assert "unknown key 'saddle'" in run.stderr
+
+
+def test_output_into_a_missing_folder_is_an_error_not_a_traceback(tmp_path, capsys):
+    code = main(["solve", "--solver", "reference", "--out", str(tmp_path / "no" / "r.csv")])
+    assert code == 2 and "does not exist" in capsys.readouterr().err
