@@ -66,6 +66,8 @@ def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
     ankle = hip + span
     theta_thigh = np.arctan2(knee[:, 0] - hip[0], knee[:, 1] - hip[1])  # e(φ) = (sin, cos)
     theta_shank = np.arctan2(ankle[:, 0] - knee[:, 0], ankle[:, 1] - knee[:, 1])
+    if angles_deg is not None:
+        warn_near_extension(side, l_shank, l_thigh, theta_shank, theta_thigh, angles_deg)
     return wrap(theta_shank), wrap(theta_thigh)
 
 
@@ -74,18 +76,28 @@ def knee_flexion(theta_shank, theta_thigh):
     return np.mod(theta_shank - theta_thigh + math.pi, TWO_PI) - math.pi
 
 
-def warn_near_extension(side: str, theta_shank, theta_thigh, cond, angles_deg) -> None:
-    """Warn, with the crank angle and the Jacobian's condition number, near full extension."""
+def leg_jacobian_condition(l_shank, l_thigh, theta_shank, theta_thigh):
+    """Condition number of one leg's 2×2 block of the loop Jacobian J (eq. 10), per frame:
+    [[−L_s cos θ_s, −L_t cos θ_t], [L_s sin θ_s, L_t sin θ_t]]; infinite at full extension."""
+    J = np.empty((np.size(theta_shank), 2, 2))
+    J[:, 0, 0], J[:, 0, 1] = -l_shank * np.cos(theta_shank), -l_thigh * np.cos(theta_thigh)
+    J[:, 1, 0], J[:, 1, 1] = l_shank * np.sin(theta_shank), l_thigh * np.sin(theta_thigh)
+    return np.linalg.cond(J)
+
+
+def warn_near_extension(side: str, l_shank, l_thigh, theta_shank, theta_thigh, angles_deg) -> None:
+    """Warn, with the crank angle and the loop Jacobian's condition number, when a knee comes
+    within NEAR_EXTENSION_DEG of full extension."""
     flexion = np.degrees(knee_flexion(theta_shank, theta_thigh))
-    near = flexion < NEAR_EXTENSION_DEG
-    if near.any():
+    if (flexion < NEAR_EXTENSION_DEG).any():
         k = int(np.argmin(flexion))
+        cond = leg_jacobian_condition(l_shank, l_thigh, theta_shank[k:k + 1], theta_thigh[k:k + 1])
         warnings.warn(
             f"{side} knee within {flexion[k]:.2f}° of full extension at crank angle"
-            f" {angles_deg[k]:g}° (loop Jacobian condition number {cond[k]:.3g}):"
+            f" {angles_deg[k]:g}° (loop Jacobian condition number {cond[0]:.3g}):"
             " results there are sensitive to the inputs",
             NearSingularWarning,
-            stacklevel=3,
+            stacklevel=4,
         )
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..closure import assemble_leg, warn_near_extension, wrap
+from ..closure import assemble_leg, wrap
 from ..errors import ConvergenceError
 from ..linkage import Linkage
 
@@ -137,10 +137,6 @@ def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
     theta, _ = newton_raphson(lk, q, np.column_stack((t4, t5, t6, t7)))
     theta = wrap(theta)
     J = jacobian_J(lk, theta)
-    if angles_deg is not None:
-        for side, a in (("right", 0), ("left", 2)):  # J is block-diagonal, one 2×2 per leg
-            cond = np.linalg.cond(J[:, a:a + 2, a:a + 2])
-            warn_near_extension(side, theta[:, a], theta[:, a + 1], cond, angles_deg)
     K = velocity_coefficients(J, jacobian_B(lk, q))
     dtheta = (K @ dq[..., None])[..., 0]  # eq. 11
     L = L_matrices(lk, q, theta, J, K)

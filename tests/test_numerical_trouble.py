@@ -1,0 +1,85 @@
+"""Geometry and numerics: unreachable pedals, knees near full extension, non-convergence, and a
+property test over random riders and force profiles."""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import pedaling
+from pedaling.closure import NearSingularWarning
+from pedaling.config import config_from_dict
+from pedaling.energy import energy_rate, joint_powers
+from pedaling.errors import ConvergenceError, GeometryError, PedalingError
+from pedaling.linkage import Linkage
+from pedaling.motion import constant_cadence
+from pedaling.reference.kinematics import newton_raphson
+from riders import random_rider
+
+
+def _with_hip(config, hip_height):
+    from dataclasses import replace
+    return replace(config, bike=replace(config.bike, hip_height=hip_height))
+
+
+@pytest.mark.parametrize("solver", ["reference", "pinocchio"])
+def test_unreachable_pedal_names_side_angles_and_millimetres(default_config, solver):
+    with pytest.raises(GeometryError, match=r"right leg cannot reach the pedal at crank angle \d+° to \d+° .* mm beyond"):
+        pedaling.solve(_with_hip(default_config, 0.80), solver)
+
+
+def test_left_leg_shorter_is_named_as_the_left(default_config):
+    from dataclasses import replace
+    short = replace(default_config.left, shank=replace(default_config.left.shank, length=0.38))
+    with pytest.raises(GeometryError, match="left leg cannot reach"):
+        pedaling.solve(replace(default_config, left=short), "reference")
+
+
+@pytest.mark.filterwarnings("ignore:left knee within")  # the left knee extends as far, later
+@pytest.mark.parametrize("solver", ["reference", "pinocchio"])
+def test_knee_near_full_extension_warns_with_angle_and_condition_number(default_config, solver):
+    config = _with_hip(default_config, 0.740)  # least flexion 2.6° (default: 30°)
+    with pytest.warns(NearSingularWarning, match=r"right knee within .*° of full extension at crank angle \d+° \(loop Jacobian condition number"):
+        pedaling.solve(config, solver)
+
+
+def test_default_case_gives_no_warning(default_config):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pedaling.solve(default_config, "reference")
+
+
+def test_newton_raphson_that_cannot_converge_is_an_error(default_config):
+    lk = Linkage.from_config(default_config)
+    motion = constant_cadence(default_config)
+    theta0 = np.tile([3.5, 2.5, 3.5, 2.5], (len(motion), 1))
+    with pytest.raises(ConvergenceError, match="did not converge at .* frame"):
+        newton_raphson(lk, motion.q, theta0, max_iterations=1)
+
+
+@settings(max_examples=25, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), hip_shift=st.floats(-0.05, 0.12),
+       amplitude=st.floats(0.0, 400.0), phase=st.floats(0.0, 6.283))
+def test_any_rider_either_raises_a_pedaling_error_or_balances_power_in_both_solvers(seed, hip_shift, amplitude, phase):
+    raw = random_rider(np.random.default_rng(seed))
+    raw["bike"]["hip_height"] += hip_shift  # some saddles too high to reach
+    raw["motion"]["step_deg"] = 5.0
+    config = config_from_dict(raw)
+    angle = np.radians(np.arange(0, 361, 5.0))
+    F = np.column_stack([amplitude * np.cos(angle + phase + k) - 50 * k for k in range(4)])
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NearSingularWarning)
+            a = pedaling.solve(config, "pinocchio", forces=F)
+            b = pedaling.solve(config, "reference", forces=F)
+    except PedalingError:
+        return
+    for name in a.names:
+        assert np.isfinite(a[name]).all()
+        np.testing.assert_allclose(a[name], b[name], rtol=1e-7, atol=1e-7, err_msg=name)
+    powers = joint_powers(a)
+    peak = max(1.0, max(np.abs(p).max() for p in powers.values()))
+    np.testing.assert_allclose(sum(powers.values()), energy_rate(Linkage.from_config(config), a),
+                               rtol=0, atol=1e-9 * peak)
