@@ -77,6 +77,26 @@ def cmd_urdf(args) -> int:
     return 0
 
 
+def cmd_view(args) -> int:
+    import os
+
+    config = _config(args)
+    result = solve(config, args.solver, forces=args.forces)
+    if args.html:
+        from viz import standalone_html
+
+        from .tables import write_text_atomic
+
+        write_text_atomic(args.html, standalone_html(config, result))
+        print(f"wrote {args.html}: open it in a browser (no server needed)")
+        return 0
+    from viz.server import serve
+
+    open_browser = not args.no_browser and bool(os.environ.get("DISPLAY") or sys.platform == "darwin")
+    serve(config, result, open_browser)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pedaling", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"pedaling {__version__}")
@@ -90,6 +110,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare", help="both solvers side by side, largest difference per column")
     _common(p, solver=False)
     p.set_defaults(run=cmd_compare)
+    p = sub.add_parser("view", help="the linkage animated in a meshcat browser scene")
+    _common(p)
+    p.add_argument("--no-browser", action="store_true",
+                   help="only print the URL (the default on a machine with no display)")
+    p.add_argument("--html", type=Path, metavar="FILE", help="write a self-contained page and exit")
+    p.set_defaults(run=cmd_view)
     p = sub.add_parser("urdf", help="write the URDF of the open tree for a config")
     p.add_argument("--config", type=Path, help="config TOML (default: the embedded default case)")
     p.add_argument("--out", type=Path, help="output file (default: standard output)")
@@ -102,7 +128,6 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("always")
             warnings.showwarning = _show_warning
             return args.run(args)
     except PedalingError as exc:

@@ -1,0 +1,67 @@
+"""A self-contained HTML page of the scene: meshcat's viewer script and the recorded drawing
+commands (animation included) in one file that plays on open, no server needed."""
+
+from __future__ import annotations
+
+import base64
+import os
+
+import meshcat
+import umsgpack
+
+import pedaling
+from .scene import Posed, build_scene, cycle_animation
+
+VIEWER_SCRIPT = os.path.join(os.path.dirname(meshcat.__file__), "viewer", "dist", "main.min.js")
+REPETITIONS = 1_000_000  # "forever": the animation loops
+
+
+class RecordingWindow:
+    """Stands in for meshcat's ViewerWindow: keeps every command instead of sending it."""
+
+    def __init__(self):
+        self.commands: list[bytes] = []
+
+    def send(self, command) -> None:
+        self.commands.append(umsgpack.packb(command.lower()))
+
+
+def record_scene(config: pedaling.Config, result: pedaling.Result) -> list[bytes]:
+    """The msgpack drawing commands of the whole scene and its looping animation."""
+    window = RecordingWindow()
+    vis = meshcat.Visualizer(window=window)
+    show(vis, config, result)
+    return window.commands
+
+
+def show(vis, config: pedaling.Config, result: pedaling.Result) -> None:
+    """Draw the scene and start the looping cycle on a meshcat visualizer (live or recording)."""
+    posed = Posed(config)
+    build_scene(vis, config, posed)
+    vis.set_animation(cycle_animation(vis, config, result, posed), play=True, repetitions=REPETITIONS)
+
+
+def standalone_html(config: pedaling.Config, result: pedaling.Result) -> str:
+    with open(VIEWER_SCRIPT, encoding="utf-8") as stream:
+        viewer_js = stream.read()
+    commands = ",\n".join(f'"{base64.b64encode(c).decode("ascii")}"' for c in record_scene(config, result))
+    title = f"pedaling: {len(result)} frames, {config.motion.cadence_rpm:g} rpm, {result.solver} solver"
+    return f"""<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<script>{viewer_js}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var commands = [{commands}];
+for (const text of commands) {{
+  const bytes = Uint8Array.from(atob(text), c => c.charCodeAt(0));
+  viewer.handle_command_bytearray(bytes);
+}}
+</script>
+</body>
+</html>
+"""

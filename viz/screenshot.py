@@ -1,0 +1,46 @@
+"""Screenshots of a page in headless Chromium (Debian's `chromium`), for tests and the README.
+
+    uv run python -m viz.screenshot PAGE.html OUT.png [--time MS]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+FLAGS = ["--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+         "--disable-background-networking", "--disable-component-update", "--no-first-run",
+         "--disable-sync", "--hide-scrollbars"]
+
+
+def chromium() -> str | None:
+    return next((p for p in (shutil.which("chromium"), shutil.which("chromium-browser")) if p), None)
+
+
+def screenshot(page: Path, out: Path, virtual_time_ms: int = 2000, size=(1000, 800), timeout=120) -> Path:
+    """Render `page` after `virtual_time_ms` of page time and save a PNG at `out`."""
+    browser = chromium()
+    if browser is None:
+        raise RuntimeError("no chromium on this machine (Debian package: chromium)")
+    with tempfile.TemporaryDirectory() as profile:
+        subprocess.run([browser, *FLAGS, f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
+                        f"--virtual-time-budget={virtual_time_ms}", f"--screenshot={out}",
+                        Path(page).resolve().as_uri()],
+                       check=True, capture_output=True, timeout=timeout)
+    return out
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("page", type=Path)
+    parser.add_argument("out", type=Path)
+    parser.add_argument("--time", type=int, default=2000, help="virtual page time [ms]")
+    args = parser.parse_args(argv)
+    print(screenshot(args.page, args.out, args.time))
+
+
+if __name__ == "__main__":
+    main()
