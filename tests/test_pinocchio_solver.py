@@ -13,7 +13,6 @@ import pedaling
 from pedaling.config import config_from_dict
 from pedaling.motion import constant_cadence
 from pedaling.pinocchio_solver import build
-from pedaling.pinocchio_solver.dynamics import PedalForceMap
 from pedaling.pinocchio_solver.kinematics import LoopKinematics
 from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute
 from pedaling.pinocchio_solver.urdf import urdf_text
@@ -98,26 +97,40 @@ def test_rnea_at_rest_equals_generalized_gravity(default_config):
                                    pin.computeGeneralizedGravity(pm.model, data, q), rtol=0, atol=1e-12)
 
 
-def test_rnea_with_pedal_forces_equals_rnea_minus_constraint_jacobian_transpose_lambda(default_config):
-    """tau = rnea(q, v, a) − Jcᵀ λ with λ the force on each foot in its crank pin's frame."""
+def _external_forces(model, data, F):
+    """fext per joint (local frames): −F on each foot at its spindle, +F on the crank at its pin."""
+    fext = pin.StdVec_Force()
+    for _ in range(model.njoints):
+        fext.append(pin.Force.Zero())
+    for s, col in (("R", 0), ("L", 2)):
+        for frame, sign in ((f"pin_{s}", 1.0), (f"spindle_{s}", -1.0)):
+            fr = model.frames[model.getFrameId(frame)]
+            R = data.oMi[fr.parentJoint].rotation
+            f_local = R.T @ np.array([sign * F[col], sign * F[col + 1], 0.0])
+            point = fr.placement.translation
+            fext[fr.parentJoint] += pin.Force(f_local, np.cross(point, f_local))
+    return fext
+
+
+def test_solver_equals_rnea_with_external_forces_and_its_joint_forces(default_config):
+    """The solver's tau = rnea − Jcᵀλ (plus the slider model's reactions) against plain
+    rnea(q, v, a, fext) and the joint forces data.f it leaves, frame by frame."""
     pm = build(default_config)
-    kin = LoopKinematics(pm)
-    fmap = PedalForceMap(pm)
-    rng = np.random.default_rng(3)
-    for state in _closed_states(default_config, every=40):
+    model, data = pm.model, pm.model.createData()
+    result = pedaling.solve(default_config, "pinocchio")
+    names = ("q1", "q2", "q3", "theta4", "theta5", "theta6", "theta7")
+    for k in range(0, len(result), 24):
+        state = tuple(tuple(result[p + c][k] for c in names) for p in ("", "d", "dd"))
         q, v, a = _qva(pm, state)
-        F = rng.uniform(-300, 300, 4)
-        pin.computeJointJacobians(pm.model, kin.data, q)
-        tau_ext = pin.rnea(pm.model, kin.data, q, v, a, fmap.external_forces(kin.data, F)).copy()
-        tau = pin.rnea(pm.model, kin.data, q, v, a).copy()
-        pin.computeJointJacobians(pm.model, kin.data, q)
-        for c, cd, cols in zip(pm.constraints, kin.cdata, ((0, 1), (2, 3))):
-            c.calc(pm.model, kin.data, cd)
-            Jc = c.jacobian(pm.model, kin.data, cd)
-            R_crank = cd.oMc1.rotation
-            lam = R_crank.T @ np.array([-F[cols[0]], -F[cols[1]], 0.0])
-            tau -= Jc.T @ lam
-        np.testing.assert_allclose(tau_ext, tau, rtol=0, atol=1e-10)
+        pin.forwardKinematics(model, data, q)
+        F = np.array([result[c][k] for c in ("Fx_R", "Fy_R", "Fx_L", "Fy_L")])
+        tau = pin.rnea(model, data, q, v, a, _external_forces(model, data, F))
+        for name in JOINTS:
+            jid = pm.joint_id[name]
+            assert tau[pm.idx_v(name)] == pytest.approx(result[f"M_{name}"][k], abs=1e-10)
+            world = (data.oMi[jid].rotation @ data.f[jid].linear)[:2]
+            np.testing.assert_allclose(world, [result[f"Rx_{name}"][k], result[f"Ry_{name}"][k]],
+                                       rtol=0, atol=1e-10)
 
 
 def test_urdf_inertias_and_frames_match_the_config(default_config):

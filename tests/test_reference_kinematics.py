@@ -61,7 +61,7 @@ def test_velocity_coefficients_K_match_central_differences_of_the_position_solut
     for lk, motion in cases[:3]:
         q = motion.q[::10]
         theta = _position(lk, q)
-        K = velocity_coefficients(jacobian_J(lk, theta), jacobian_B(lk, q))
+        K = velocity_coefficients(np.linalg.inv(jacobian_J(lk, theta)), jacobian_B(lk, q))
         h = 1e-6
         for i in range(3):
             d = np.zeros(3); d[i] = h
@@ -76,11 +76,11 @@ def test_L_matrices_match_central_differences_of_K(cases):
 
         def K_at(qq):
             th = _position(lk, qq)
-            return velocity_coefficients(jacobian_J(lk, th), jacobian_B(lk, qq))
+            return velocity_coefficients(np.linalg.inv(jacobian_J(lk, th)), jacobian_B(lk, qq))
 
         theta = _position(lk, q)
-        J = jacobian_J(lk, theta)
-        L = L_matrices(lk, q, theta, J, K_at(q))
+        J_inv = np.linalg.inv(jacobian_J(lk, theta))
+        L = L_matrices(lk, q, theta, J_inv, K_at(q))
         h = 1e-5
         for i in range(3):
             d = np.zeros(3); d[i] = h

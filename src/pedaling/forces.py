@@ -6,6 +6,7 @@ Columns are the force the foot exerts on the pedal [N], CONVENTIONS order Fx_R, 
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from pathlib import Path
@@ -33,10 +34,15 @@ def fourier_series(coeffs: dict, angle) -> np.ndarray:
     return total
 
 
+@functools.lru_cache(maxsize=1)
+def _default_series() -> dict:
+    return tomllib.loads(DEFAULT_FORCES.read_text(encoding="utf-8"))
+
+
 def default_pedal_forces(q1) -> np.ndarray:
     """The embedded Park et al. (2022) mean pedal force at the right crank angle `q1` [rad]:
     the right pedal at its own angle, the left half a turn later. Shape (N, 4) [N]."""
-    series = tomllib.loads(DEFAULT_FORCES.read_text(encoding="utf-8"))
+    series = _default_series()
     q1 = np.asarray(q1, dtype=float)
     own = {"R": q1, "L": q1 + math.pi}
     return np.column_stack(

@@ -34,35 +34,39 @@ def unit_prime(phi: np.ndarray) -> np.ndarray:
     return np.stack((np.cos(phi), -np.sin(phi)), axis=-1)
 
 
-def chain_point(origin, terms, phi, dphi, ddphi) -> PointKinematics:
-    """The point ``origin + Σ l e(φ_body)`` for `terms` = [(body, l), ...]."""
-    n = phi.shape[0]
-    p = np.broadcast_to(np.asarray(origin, dtype=float), (n, 2)).copy()
-    v = np.zeros((n, 2))
-    a = np.zeros((n, 2))
-    for body, length in terms:
-        e, ep = unit(phi[:, body]), unit_prime(phi[:, body])
-        w = dphi[:, body, None]
-        p += length * e
-        v += length * ep * w
-        a += length * (ep * ddphi[:, body, None] - e * w**2)
-    return PointKinematics(p, v, a)
+class SegmentTerms:
+    """The unit vectors of every body, computed once: e(φ), e'(φ), and the rate products that
+    a term l·e(φ_b) adds to a point's velocity (l e' φ̇) and acceleration (l (e' φ̈ − e φ̇²))."""
+
+    def __init__(self, phi, dphi, ddphi):
+        self.e, ep = unit(phi), unit_prime(phi)  # (N, 8, 2)
+        w = dphi[..., None]
+        self.ev = ep * w
+        self.ea = ep * ddphi[..., None] - self.e * w**2
+
+    def point(self, origin, terms) -> PointKinematics:
+        """The point ``origin + Σ l e(φ_body)`` for `terms` = [(body, l), ...]."""
+        n = self.e.shape[0]
+        p = np.broadcast_to(np.asarray(origin, dtype=float), (n, 2)).copy()
+        v, a = np.zeros((n, 2)), np.zeros((n, 2))
+        for body, length in terms:
+            p += length * self.e[:, body]
+            v += length * self.ev[:, body]
+            a += length * self.ea[:, body]
+        return PointKinematics(p, v, a)
 
 
-def crank_pin(linkage: Linkage, side: str, phi, dphi, ddphi) -> PointKinematics:
+def crank_pin(linkage: Linkage, side: str, terms: SegmentTerms) -> PointKinematics:
     """The pedal spindle as a point of the crank: ±(L1/2) e(q1)."""
     half = CRANK_SIGN[side] * 0.5 * linkage.L[CRANK]
-    return chain_point((0.0, 0.0), [(CRANK, half)], phi, dphi, ddphi)
+    return terms.point((0.0, 0.0), [(CRANK, half)])
 
 
-def leg_points(linkage: Linkage, side: str, phi, dphi, ddphi) -> dict[str, PointKinematics]:
+def leg_points(linkage: Linkage, side: str, terms: SegmentTerms) -> dict[str, PointKinematics]:
     """Hip, knee, ankle, spindle and the three centres of mass of one leg, down from the hip."""
     thigh, shank, foot = LEG_BODIES[side]
     L, d, hip = linkage.L, linkage.d, linkage.hip
-
-    def at(*terms):
-        return chain_point(hip, terms, phi, dphi, ddphi)
-
+    at = lambda *t: terms.point(hip, t)
     return {
         "hip": at(),
         "knee": at((thigh, L[thigh])),

@@ -5,7 +5,8 @@ solves c(q) = 0 (both pedal loops, the in-plane rows of each point-anchor constr
 s(q) = q_in (the absolute crank and foot angles, linear in the joint rotations, S = ∂s/∂v).
 Newton-Raphson steps dv = −[Jc; S]⁻¹ [c; s − q_in] are taken with pin.integrate. Then
 [Jc; S] v = [0; q̇_in] and [Jc; S] a = [−drift; q̈_in], the drift J̇c v being Pinocchio's
-constraint acceleration error at a = 0.
+constraint acceleration error at a = 0. Frames are looped over only for Pinocchio's calls;
+the 7×7 solves are batched over all frames.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ConvergenceError
-from .model import IN_PLANE, JOINTS, PedalingModel, absolute_from_joint_angles
+from .model import IN_PLANE_ROWS, PedalingModel, absolute_from_joint_angles
 
 TOLERANCE = 1e-13  # [m] and [rad]: largest loop residual and input-angle error accepted
 MAX_ITERATIONS = 30
@@ -37,47 +38,62 @@ class LoopKinematics:
         self.zero_a = np.zeros(pm.model.nv)
 
     def absolute_angles(self, q: np.ndarray) -> np.ndarray:
-        """(q1, q2, q3, theta4..theta7) [rad] of a configuration (not wrapped)."""
-        return np.array(absolute_from_joint_angles({n: self.pm.joint_angle(q, n) for n in JOINTS}))
+        """(..., 7): q1, q2, q3, theta4..theta7 [rad] of configuration(s) q (not wrapped)."""
+        return np.stack(absolute_from_joint_angles(self.pm.joint_angles(q)), axis=-1)
 
-    def constraint_rows(self, q: np.ndarray):
-        """Stacked in-plane residual c(q) (4,) [m] and Jacobian Jc (4, nv) of both loops."""
+    def constraint_rows(self, q: np.ndarray, residual=None, jacobian=None):
+        """In-plane residual c(q) (4,) [m] and Jacobian Jc (4, nv) of both loops, stacked."""
         model, data = self.model, self.data
+        (c0, c1), (d0, d1) = self.pm.constraints, self.cdata
+        residual = np.empty(4) if residual is None else residual
+        jacobian = np.empty((4, model.nv)) if jacobian is None else jacobian
         pin.computeJointJacobians(model, data, q)  # also places the joints (forward kinematics)
-        residual, jacobian = [], []
-        for c, cd in zip(self.pm.constraints, self.cdata):
-            c.calc(model, data, cd)
-            residual.append(cd.constraint_position_error[IN_PLANE])
-            jacobian.append(c.jacobian(model, data, cd)[IN_PLANE])
-        return np.concatenate(residual), np.vstack(jacobian)
+        c0.calc(model, data, d0)
+        c1.calc(model, data, d1)
+        residual[:2] = d0.constraint_position_error[:IN_PLANE_ROWS]
+        residual[2:] = d1.constraint_position_error[:IN_PLANE_ROWS]
+        jacobian[:2] = c0.jacobian(model, data, d0)[:IN_PLANE_ROWS]
+        jacobian[2:] = c1.jacobian(model, data, d1)[:IN_PLANE_ROWS]
+        return residual, jacobian
+
+    def _residual(self, c, q, q_in):
+        return np.concatenate((c, _wrap_pi(self.absolute_angles(q)[:3] - q_in)))
 
     def close(self, q: np.ndarray, q_in: np.ndarray, where: str = ""):
-        """Newton-Raphson from `q` to the closed configuration with inputs `q_in` (3,) [rad].
-
-        Returns (q, A) with A = [Jc; S] at the solution.
-        """
-        S = self.pm.S
+        """Newton-Raphson from `q` to the closed configuration with inputs `q_in` (3,) [rad]."""
         for _ in range(MAX_ITERATIONS + 1):
             c, Jc = self.constraint_rows(q)
-            inputs = _wrap_pi(self.absolute_angles(q)[:3] - q_in)
-            residual = np.concatenate((c, inputs))
-            A = np.vstack((Jc, S))
+            residual = self._residual(c, q, q_in)
             if np.abs(residual).max() < TOLERANCE:
-                return q, A
-            q = pin.integrate(self.model, q, -np.linalg.solve(A, residual))
+                return q
+            q = pin.integrate(self.model, q, -np.linalg.solve(np.vstack((Jc, self.pm.S)), residual))
         raise ConvergenceError(
             f"Newton-Raphson on the pedal-loop constraints did not converge{where}"
             f" (residual {np.abs(residual).max():.3g} after {MAX_ITERATIONS} iterations)"
         )
 
-    def rates(self, q, A, dq_in, ddq_in):
-        """Joint velocity v and acceleration a (each (nv,)) for input rates (3,) [rad/s, rad/s²]."""
-        nc = A.shape[0] - 3
-        v = np.linalg.solve(A, np.concatenate((np.zeros(nc), dq_in)))
-        pin.forwardKinematics(self.model, self.data, q, v, self.zero_a)
-        drift = []
-        for c, cd in zip(self.pm.constraints, self.cdata):
-            c.calc(self.model, self.data, cd)
-            drift.append(cd.constraint_acceleration_error[IN_PLANE])  # J̇c v at a = 0
-        a = np.linalg.solve(A, np.concatenate((-np.concatenate(drift), ddq_in)))
-        return v, a
+    def solve(self, Q, q_in, dq_in, ddq_in, angles_deg):
+        """Close every frame from the starting configurations `Q` (N, nq), then velocities and
+        accelerations. Returns Q, V, A ((N, nq), (N, nv), (N, nv)) and Jc (N, 4, nv)."""
+        n, nv = len(Q), self.model.nv
+        Q = np.array(Q)
+        C, Jc = np.empty((n, 4)), np.empty((n, 4, nv))
+        for k in range(n):
+            self.constraint_rows(Q[k], C[k], Jc[k])
+        inputs = _wrap_pi(self.absolute_angles(Q)[:, :3] - q_in)
+        for k in np.flatnonzero(np.maximum(np.abs(C).max(1), np.abs(inputs).max(1)) >= TOLERANCE):
+            Q[k] = self.close(Q[k], q_in[k], where=f" at crank angle {angles_deg[k]:g}°")
+            self.constraint_rows(Q[k], C[k], Jc[k])
+        system = np.concatenate((Jc, np.broadcast_to(self.pm.S, (n, 3, nv))), axis=1)  # [Jc; S]
+        V = np.linalg.solve(system, np.concatenate((np.zeros((n, 4)), dq_in), axis=1)[..., None])[..., 0]
+        drift = np.empty((n, 4))
+        model, data, zero = self.model, self.data, self.zero_a
+        (c0, c1), (d0, d1) = self.pm.constraints, self.cdata
+        for k in range(n):
+            pin.forwardKinematics(model, data, Q[k], V[k], zero)
+            c0.calc(model, data, d0)
+            c1.calc(model, data, d1)
+            drift[k, :2] = d0.constraint_acceleration_error[:IN_PLANE_ROWS]  # J̇c v at a = 0
+            drift[k, 2:] = d1.constraint_acceleration_error[:IN_PLANE_ROWS]
+        A = np.linalg.solve(system, np.concatenate((-drift, ddq_in), axis=1)[..., None])[..., 0]
+        return Q, V, A, Jc

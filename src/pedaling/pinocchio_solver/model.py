@@ -1,6 +1,8 @@
-"""The Pinocchio model of the linkage: the tree from the URDF, gravity in the plane, and the
-two pedal loops as point-anchor constraints (each spindle pinned to its crank pin).
+"""The Pinocchio models of the linkage.
 
+`model`: the tree from the URDF, gravity in the plane, and the two pedal loops as point-anchor
+constraints (each spindle pinned to its crank pin). `reaction_model`: the same tree with two
+massless sliders before every joint (urdf.py), for the reaction forces in dynamics.py.
 Ids are looked up by name, never by position; q and v indices come from each joint's idx_q and
 idx_v (the crank is a continuous joint: nq = 2, nv = 1).
 """
@@ -17,22 +19,27 @@ from .urdf import urdf_text
 
 JOINTS = ("crank", "hip_R", "knee_R", "ankle_R", "hip_L", "knee_L", "ankle_L")
 LEGS = {"R": ("hip_R", "knee_R", "ankle_R"), "L": ("hip_L", "knee_L", "ankle_L")}
-IN_PLANE = [0, 1]  # rows x, y of a point constraint; z is identically zero in this model
+IN_PLANE_ROWS = 2  # rows x, y of a point constraint; z is identically zero in this model
+# Absolute angles (q1, q2, q3, theta4..theta7) are minus sums of joint rotations from the ground.
+ABSOLUTE_SUMS = (["crank"], list(LEGS["R"]), list(LEGS["L"]), ["hip_R", "knee_R"], ["hip_R"],
+                 ["hip_L", "knee_L"], ["hip_L"])
 
 
 @dataclass
 class PedalingModel:
-    """`model` (pin.Model) with gravity (0, −g, 0), `constraints` (right, left pedal loops),
-    joint ids `joint_id[name]`, and `S_absolute` (7 × nv), the map from v to the absolute
-    rates (q̇1, q̇2, q̇3, θ̇4..θ̇7); its first three rows `S` give S v = q̇_in."""
+    """`model` with gravity (0, −g, 0), `constraints` (right, left pedal loops), joint ids
+    `joint_id[name]`, `S_absolute` (7 × nv): v → (q̇1, q̇2, q̇3, θ̇4..θ̇7), and the
+    `reaction_model` with its sliders."""
 
     model: pin.Model
     constraints: list
     joint_id: dict
     S_absolute: np.ndarray
+    reaction_model: pin.Model
 
     @property
     def S(self) -> np.ndarray:
+        """S v = q̇_in (3 × nv)."""
         return self.S_absolute[:3]
 
     def idx_q(self, name: str) -> int:
@@ -41,23 +48,27 @@ class PedalingModel:
     def idx_v(self, name: str) -> int:
         return self.model.joints[self.joint_id[name]].idx_v
 
-    def joint_angle(self, q: np.ndarray, name: str) -> float:
-        """The joint's rotation [rad] from its configuration (cos, sin for a continuous joint)."""
+    def joint_angle(self, q: np.ndarray, name: str):
+        """The joint's rotation [rad] from configuration(s) q (..., nq): (cos, sin) for the crank."""
         joint = self.model.joints[self.joint_id[name]]
         if joint.nq == 2:
-            return float(np.arctan2(q[joint.idx_q + 1], q[joint.idx_q]))
-        return float(q[joint.idx_q])
+            return np.arctan2(q[..., joint.idx_q + 1], q[..., joint.idx_q])
+        return q[..., joint.idx_q]
 
     def configuration(self, angles: dict) -> np.ndarray:
-        """q from joint rotations [rad] keyed by joint name."""
-        q = pin.neutral(self.model)
+        """q (nq,) or (N, nq) from joint rotations [rad] keyed by joint name."""
+        n = np.shape(next(iter(angles.values())))
+        q = np.tile(pin.neutral(self.model), n + (1,))
         for name, value in angles.items():
             joint = self.model.joints[self.joint_id[name]]
             if joint.nq == 2:
-                q[joint.idx_q:joint.idx_q + 2] = np.cos(value), np.sin(value)
+                q[..., joint.idx_q], q[..., joint.idx_q + 1] = np.cos(value), np.sin(value)
             else:
-                q[joint.idx_q] = value
+                q[..., joint.idx_q] = value
         return q
+
+    def joint_angles(self, q: np.ndarray) -> dict:
+        return {name: self.joint_angle(q, name) for name in JOINTS}
 
 
 def joint_angles_from_absolute(q1, q2, q3, t4, t5, t6, t7) -> dict:
@@ -68,17 +79,17 @@ def joint_angles_from_absolute(q1, q2, q3, t4, t5, t6, t7) -> dict:
 
 def absolute_from_joint_angles(j: dict):
     """Joint rotations → (q1, q2, q3, theta4, theta5, theta6, theta7), not wrapped."""
-    t5 = -j["hip_R"]
-    t4 = t5 - j["knee_R"]
-    t7 = -j["hip_L"]
-    t6 = t7 - j["knee_L"]
-    return -j["crank"], t4 - j["ankle_R"], t6 - j["ankle_L"], t4, t5, t6, t7
+    return tuple(-sum(j[name] for name in names) for names in ABSOLUTE_SUMS)
+
+
+def _with_gravity(model: pin.Model, gravity: float) -> pin.Model:
+    model.gravity.linear = np.array([0.0, -gravity, 0.0])
+    return model
 
 
 def build(config: Config) -> PedalingModel:
-    """The model of a config: tree from `urdf_text`, gravity, the pedal-loop constraints."""
-    model = pin.buildModelFromXML(urdf_text(config))
-    model.gravity.linear = np.array([0.0, -config.gravity, 0.0])
+    """The models of a config: the tree, the pedal-loop constraints, the reaction model."""
+    model = _with_gravity(pin.buildModelFromXML(urdf_text(config)), config.gravity)
     joint_id = {name: model.getJointId(name) for name in JOINTS}
     constraints = []
     for s in ("R", "L"):
@@ -91,11 +102,9 @@ def build(config: Config) -> PedalingModel:
                                            spindle.parentJoint, spindle.placement)
         c.name = f"pedal_{s}"
         constraints.append(c)
-    # Absolute angles are minus the sums of joint rotations from the ground (model docstring).
-    sums = {0: ["crank"], 1: list(LEGS["R"]), 2: list(LEGS["L"]), 3: ["hip_R", "knee_R"],
-            4: ["hip_R"], 5: ["hip_L", "knee_L"], 6: ["hip_L"]}
     S_absolute = np.zeros((7, model.nv))
-    for row, names in sums.items():
+    for row, names in enumerate(ABSOLUTE_SUMS):
         for name in names:
             S_absolute[row, model.joints[joint_id[name]].idx_v] = -1.0
-    return PedalingModel(model, constraints, joint_id, S_absolute)
+    reaction_model = _with_gravity(pin.buildModelFromXML(urdf_text(config, sliders=True)), config.gravity)
+    return PedalingModel(model, constraints, joint_id, S_absolute, reaction_model)

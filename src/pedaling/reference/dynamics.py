@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..linkage import CRANK, FOOT_L, FOOT_R, GROUND, SHANK_L, SHANK_R, THIGH_L, THIGH_R, Linkage
-from ..points import PointKinematics, cross, crank_pin, leg_points
+from ..points import PointKinematics, SegmentTerms, cross, crank_pin, leg_points
 
 # (proximal, distal) body of each joint, in the unknowns' order.
 JOINTS = (
@@ -40,8 +40,8 @@ def incidence() -> np.ndarray:
 
 def body_points(lk: Linkage, phi, dphi, ddphi):
     """Centres of mass of bodies 1..7 and the position of each joint, as PointKinematics."""
-    right = leg_points(lk, "right", phi, dphi, ddphi)
-    left = leg_points(lk, "left", phi, dphi, ddphi)
+    terms = SegmentTerms(phi, dphi, ddphi)
+    right, left = leg_points(lk, "right", terms), leg_points(lk, "left", terms)
     still = np.zeros((phi.shape[0], 2))
     zero = PointKinematics(still, still, still)  # the crank's centre of mass, on its axis
     com = {
@@ -53,8 +53,7 @@ def body_points(lk: Linkage, phi, dphi, ddphi):
         "R1": zero.p, "R24": right["ankle"].p, "R36": left["ankle"].p, "R45": right["knee"].p,
         "R5": right["hip"].p, "R7": left["hip"].p, "R67": left["knee"].p,
     }
-    pins = {"right": crank_pin(lk, "right", phi, dphi, ddphi).p,
-            "left": crank_pin(lk, "left", phi, dphi, ddphi).p}
+    pins = {"right": crank_pin(lk, "right", terms).p, "left": crank_pin(lk, "left", terms).p}
     spindles = {"right": right["spindle"].p, "left": left["spindle"].p}
     return com, joint_at, pins, spindles
 

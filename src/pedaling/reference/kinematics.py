@@ -115,15 +115,15 @@ def newton_raphson(lk: Linkage, q, theta0, tol=TOLERANCE, max_iterations=MAX_ITE
     )
 
 
-def velocity_coefficients(J, B):
-    """K = −J⁻¹B (eq. 12), shape (N, 4, 3)."""
-    return -np.linalg.solve(J, B)
+def velocity_coefficients(J_inv, B):
+    """K = −J⁻¹B (eq. 12), shape (N, 4, 3), from J⁻¹ (N, 4, 4)."""
+    return -J_inv @ B
 
 
-def L_matrices(lk: Linkage, q, theta, J, K):
+def L_matrices(lk: Linkage, q, theta, J_inv, K):
     """L_i = ∂K/∂q_i = −J⁻¹ (∂B/∂q_i + (dJ/dq_i) K) (eqs. 14-15), shape (N, 3, 4, 3)."""
     bracket = dB_dq(lk, q) + dJ_dq(lk, theta, K) @ K[:, None]
-    return -np.linalg.solve(J[:, None], bracket)
+    return -J_inv[:, None] @ bracket
 
 
 def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
@@ -136,10 +136,10 @@ def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
     t6, t7 = assemble_leg(lk, "left", q[:, 0], q[:, 2], angles_deg)
     theta, _ = newton_raphson(lk, q, np.column_stack((t4, t5, t6, t7)))
     theta = wrap(theta)
-    J = jacobian_J(lk, theta)
-    K = velocity_coefficients(J, jacobian_B(lk, q))
+    J_inv = np.linalg.inv(jacobian_J(lk, theta))  # well conditioned away from full extension
+    K = velocity_coefficients(J_inv, jacobian_B(lk, q))
     dtheta = (K @ dq[..., None])[..., 0]  # eq. 11
-    L = L_matrices(lk, q, theta, J, K)
+    L = L_matrices(lk, q, theta, J_inv, K)
     # eq. 13: θ̈ = Σ_i q̇_i L_i q̇ + K q̈
     quadratic = np.einsum("ni,nijk,nk->nj", dq, L, dq)
     ddtheta = quadratic + (K @ ddq[..., None])[..., 0]
