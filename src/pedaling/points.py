@@ -3,7 +3,7 @@
 Angles are absolute, clockwise from the upward vertical, with ``e(φ) = (sin φ, cos φ)``
 (CONVENTIONS.md). Angle arrays ``phi`` have shape (N, 8), one column per body (column 0, the
 ground, is zero), so ``phi[:, 4]`` is theta4; ``dphi`` and ``ddphi`` are their rates.
-A point ``p = H + Σ l_k e(φ_k)`` has ``ṗ = Σ l_k e'(φ_k) φ̇_k`` and
+A point ``p = H + Σ l_k e(φ_k)``, built segment by segment down the leg, has ``ṗ = Σ l_k e'(φ_k) φ̇_k`` and
 ``p̈ = Σ l_k (e'(φ_k) φ̈_k − e(φ_k) φ̇_k²)``, with ``e'(φ) = (cos φ, −sin φ)``.
 """
 
@@ -44,37 +44,36 @@ class SegmentTerms:
         self.ev = ep * w
         self.ea = ep * ddphi[..., None] - self.e * w**2
 
-    def point(self, origin, terms) -> PointKinematics:
-        """The point ``origin + Σ l e(φ_body)`` for `terms` = [(body, l), ...]."""
+    def fixed(self, origin) -> PointKinematics:
+        """A point of the ground [m]."""
         n = self.e.shape[0]
-        p = np.broadcast_to(np.asarray(origin, dtype=float), (n, 2)).copy()
-        v, a = np.zeros((n, 2)), np.zeros((n, 2))
-        for body, length in terms:
-            p += length * self.e[:, body]
-            v += length * self.ev[:, body]
-            a += length * self.ea[:, body]
-        return PointKinematics(p, v, a)
+        still = np.zeros((n, 2))
+        return PointKinematics(np.broadcast_to(np.asarray(origin, dtype=float), (n, 2)), still, still)
+
+    def along(self, start: PointKinematics, body: int, length: float) -> PointKinematics:
+        """The point `length` [m] along body `body` from the point `start`: start + l e(φ)."""
+        return PointKinematics(start.p + length * self.e[:, body], start.v + length * self.ev[:, body],
+                               start.a + length * self.ea[:, body])
 
 
 def crank_pin(linkage: Linkage, side: str, terms: SegmentTerms) -> PointKinematics:
     """The pedal spindle as a point of the crank: ±(L1/2) e(q1)."""
     half = CRANK_SIGN[side] * 0.5 * linkage.L[CRANK]
-    return terms.point((0.0, 0.0), [(CRANK, half)])
+    return terms.along(terms.fixed((0.0, 0.0)), CRANK, half)
 
 
 def leg_points(linkage: Linkage, side: str, terms: SegmentTerms) -> dict[str, PointKinematics]:
     """Hip, knee, ankle, spindle and the three centres of mass of one leg, down from the hip."""
     thigh, shank, foot = LEG_BODIES[side]
-    L, d, hip = linkage.L, linkage.d, linkage.hip
-    at = lambda *t: terms.point(hip, t)
+    L, d = linkage.L, linkage.d
+    hip = terms.fixed(linkage.hip)
+    knee = terms.along(hip, thigh, L[thigh])
+    ankle = terms.along(knee, shank, L[shank])
     return {
-        "hip": at(),
-        "knee": at((thigh, L[thigh])),
-        "ankle": at((thigh, L[thigh]), (shank, L[shank])),
-        "spindle": at((thigh, L[thigh]), (shank, L[shank]), (foot, L[foot])),
-        "com_thigh": at((thigh, d[thigh])),
-        "com_shank": at((thigh, L[thigh]), (shank, d[shank])),
-        "com_foot": at((thigh, L[thigh]), (shank, L[shank]), (foot, d[foot])),
+        "hip": hip, "knee": knee, "ankle": ankle, "spindle": terms.along(ankle, foot, L[foot]),
+        "com_thigh": terms.along(hip, thigh, d[thigh]),
+        "com_shank": terms.along(knee, shank, d[shank]),
+        "com_foot": terms.along(ankle, foot, d[foot]),
     }
 
 

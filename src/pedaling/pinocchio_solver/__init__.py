@@ -25,13 +25,18 @@ class Solver:
         self.kinematics = LoopKinematics(self.pm)
         self.rnea = ReactionRNEA(self.pm)
 
-    def solve(self, motion: Motion, pedal_forces: np.ndarray) -> Result:
+    def closed_form_guess(self, motion: Motion) -> np.ndarray:
+        """Starting configurations (N, nq): the closed-form assembly on the knee-forward branch
+        (closure.py), with its reach check and near-extension warning."""
         q_in, angles_deg = motion.q, motion.crank_angle_deg
-        # Starting guess: the closed-form assembly on the knee-forward branch (closure.py).
         t4, t5 = assemble_leg(self.linkage, "right", q_in[:, 0], q_in[:, 1], angles_deg)
         t6, t7 = assemble_leg(self.linkage, "left", q_in[:, 0], q_in[:, 2], angles_deg)
-        guess = self.pm.configuration(joint_angles_from_absolute(*q_in.T, t4, t5, t6, t7))
-        Q, V, A, Jc = self.kinematics.solve(guess, q_in, motion.dq, motion.ddq, angles_deg)
+        return self.pm.configuration(joint_angles_from_absolute(*q_in.T, t4, t5, t6, t7))
+
+    def solve(self, motion: Motion, pedal_forces: np.ndarray) -> Result:
+        q_in, angles_deg = motion.q, motion.crank_angle_deg
+        Q, V, A, Jc = self.kinematics.solve(self.closed_form_guess(motion), q_in, motion.dq,
+                                            motion.ddq, angles_deg)
         n = len(motion)
         phi, dphi, ddphi = (np.zeros((n, 8)) for _ in range(3))
         phi[:, 1:] = self.kinematics.absolute_angles(Q)

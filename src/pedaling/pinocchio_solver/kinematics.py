@@ -75,25 +75,35 @@ class LoopKinematics:
     def solve(self, Q, q_in, dq_in, ddq_in, angles_deg):
         """Close every frame from the starting configurations `Q` (N, nq), then velocities and
         accelerations. Returns Q, V, A ((N, nq), (N, nv), (N, nv)) and Jc (N, 4, nv)."""
-        n, nv = len(Q), self.model.nv
+        model, data = self.model, self.data
+        (c0, c1), (d0, d1) = self.pm.constraints, self.cdata
+        n, nv = len(Q), model.nv
         Q = np.array(Q)
-        C, Jc = np.empty((n, 4)), np.empty((n, 4, nv))
-        for k in range(n):
-            self.constraint_rows(Q[k], C[k], Jc[k])
+        # Pass 1: residuals and Jacobians of both loops at every frame (3-D rows, kept whole).
+        error, jacobian = np.empty((n, 2, 3)), np.empty((n, 2, 3, nv))
+        # (the methods are bound to locals: this loop is the solver's hot path)
+        jacobians, calc0, calc1, jac0, jac1 = pin.computeJointJacobians, c0.calc, c1.calc, c0.jacobian, c1.jacobian
+        for q, e, J in zip(Q, error, jacobian):
+            jacobians(model, data, q)  # also places the joints
+            calc0(model, data, d0)
+            calc1(model, data, d1)
+            e[0], e[1] = d0.constraint_position_error, d1.constraint_position_error
+            J[0], J[1] = jac0(model, data, d0), jac1(model, data, d1)
+        C = error[:, :, :IN_PLANE_ROWS].reshape(n, 4)
+        Jc = jacobian[:, :, :IN_PLANE_ROWS].reshape(n, 4, nv)
         inputs = _wrap_pi(self.absolute_angles(Q)[:, :3] - q_in)
         for k in np.flatnonzero(np.maximum(np.abs(C).max(1), np.abs(inputs).max(1)) >= TOLERANCE):
             Q[k] = self.close(Q[k], q_in[k], where=f" at crank angle {angles_deg[k]:g}°")
             self.constraint_rows(Q[k], C[k], Jc[k])
         system = np.concatenate((Jc, np.broadcast_to(self.pm.S, (n, 3, nv))), axis=1)  # [Jc; S]
         V = np.linalg.solve(system, np.concatenate((np.zeros((n, 4)), dq_in), axis=1)[..., None])[..., 0]
-        drift = np.empty((n, 4))
-        model, data, zero = self.model, self.data, self.zero_a
-        (c0, c1), (d0, d1) = self.pm.constraints, self.cdata
-        for k in range(n):
-            pin.forwardKinematics(model, data, Q[k], V[k], zero)
-            c0.calc(model, data, d0)
-            c1.calc(model, data, d1)
-            drift[k, :2] = d0.constraint_acceleration_error[:IN_PLANE_ROWS]  # J̇c v at a = 0
-            drift[k, 2:] = d1.constraint_acceleration_error[:IN_PLANE_ROWS]
+        # Pass 2: the drift J̇c v, the constraint acceleration error at a = 0.
+        drift, zero, kinematics = np.empty((n, 2, 3)), self.zero_a, pin.forwardKinematics
+        for q, v, b in zip(Q, V, drift):
+            kinematics(model, data, q, v, zero)
+            calc0(model, data, d0)
+            calc1(model, data, d1)
+            b[0], b[1] = d0.constraint_acceleration_error, d1.constraint_acceleration_error
+        drift = drift[:, :, :IN_PLANE_ROWS].reshape(n, 4)
         A = np.linalg.solve(system, np.concatenate((-drift, ddq_in), axis=1)[..., None])[..., 0]
         return Q, V, A, Jc

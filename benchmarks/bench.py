@@ -1,0 +1,114 @@
+"""Speed and memory of both solvers, measured in one run (run by hand, never in tests).
+
+    uv run --group bench python benchmarks/bench.py [--config FILE] [--repeat 30]
+
+Prints, for a full cycle of the config (default: the embedded case, 361 frames): the median and
+spread (interquartile range) of each solver, the floor (the Pinocchio calls any such route must
+make per frame: one computeJointJacobians, two joint Jacobians, one rnea, in a Python loop over
+the frames) and the ratio to it, a straightforward per-frame MuJoCo implementation
+(mujoco_baseline.py) and the speed-ups over it; then frames per second and peak memory on a long
+grid (step 0.01°, 36,001 frames) and, when trials are available, on a long trial.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+import pedaling  # noqa: E402
+from pedaling.motion import constant_cadence  # noqa: E402
+from pedaling.pinocchio_solver import Solver  # noqa: E402
+from pedaling.reference import solve as reference_solve  # noqa: E402
+from pedaling.solve import pedal_forces_for  # noqa: E402
+
+
+def timed(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    times = np.array(times) * 1e3
+    q1, med, q3 = np.percentile(times, [25, 50, 75])
+    return med, q3 - q1
+
+
+def floor_loop(solver, Q, V, A):
+    model, data = solver.pm.model, solver.kinematics.data
+    ankle_r, ankle_l = solver.pm.joint_id["ankle_R"], solver.pm.joint_id["ankle_L"]
+    world = pin.LOCAL_WORLD_ALIGNED
+
+    def run():
+        for k in range(len(Q)):
+            pin.computeJointJacobians(model, data, Q[k])
+            pin.getJointJacobian(model, data, ankle_r, world)
+            pin.getJointJacobian(model, data, ankle_l, world)
+            pin.rnea(model, data, Q[k], V[k], A[k])
+    return run
+
+
+def peak_memory(fn):
+    tracemalloc.start()
+    fn()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak / 2**20
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", type=Path)
+    parser.add_argument("--repeat", type=int, default=30)
+    args = parser.parse_args(argv)
+    config = pedaling.load_config(args.config)
+    motion = constant_cadence(config)
+    forces = pedal_forces_for(config, motion)
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()},"
+          f" pin {pin.__version__}, numpy {np.__version__}")
+    print(f"case: {args.config or 'embedded default'}, {len(motion)} frames, median of {args.repeat}")
+
+    solver = Solver(config)
+    Q, V, A, _ = solver.kinematics.solve(solver.closed_form_guess(motion), motion.q, motion.dq,
+                                         motion.ddq, motion.crank_angle_deg)
+    floor, floor_iqr = timed(floor_loop(solver, Q, V, A), args.repeat)
+    pin_med, pin_iqr = timed(lambda: solver.solve(motion, forces), args.repeat)
+    build_med, _ = timed(lambda: Solver(config).solve(motion, forces), args.repeat)
+    ref_med, ref_iqr = timed(lambda: reference_solve(config, motion, forces), args.repeat)
+    print(f"floor (4 Pinocchio calls per frame)  {floor:8.3f} ms  (IQR {floor_iqr:.3f})")
+    print(f"pinocchio solver, full cycle         {pin_med:8.3f} ms  (IQR {pin_iqr:.3f})  = {pin_med / floor:.2f} x floor")
+    print(f"pinocchio solver, with model build   {build_med:8.3f} ms")
+    print(f"reference solver, full cycle         {ref_med:8.3f} ms  (IQR {ref_iqr:.3f})")
+    try:
+        from mujoco_baseline import MujocoBaseline
+
+        baseline = MujocoBaseline(config)
+        mj_med, mj_iqr = timed(lambda: baseline.solve(motion, forces), max(3, args.repeat // 6))
+        print(f"mujoco, straightforward per frame    {mj_med:8.3f} ms  (IQR {mj_iqr:.3f})")
+        print(f"speed-up over mujoco: pinocchio {mj_med / pin_med:.1f} x, reference {mj_med / ref_med:.1f} x")
+    except ImportError:
+        print("mujoco not installed: run with `uv run --group bench` for the baseline")
+
+    long_config = config.with_motion(step_deg=0.01)
+    long_motion = constant_cadence(long_config)
+    long_forces = pedal_forces_for(long_config, long_motion)
+    n = len(long_motion)
+    table_mb = n * len(pedaling.COLUMNS) * 8 / 2**20
+    for name, fn in (("pinocchio", lambda: Solver(long_config).solve(long_motion, long_forces)),
+                     ("reference", lambda: reference_solve(long_config, long_motion, long_forces))):
+        med, _ = timed(fn, 3)
+        print(f"long grid {n} frames, {name:9s}: {n / med * 1e3:10.0f} frames/s, "
+              f"peak memory {peak_memory(fn):6.1f} MiB (output table {table_mb:.1f} MiB)")
+
+
+if __name__ == "__main__":
+    main()
