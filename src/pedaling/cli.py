@@ -97,6 +97,31 @@ def cmd_view(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    import numpy as np
+
+    from .progress import ProgressBar
+    from .sweep import SUMMARY_COLUMNS, sweep
+    from .tables import write_csv_atomic
+
+    rows, skipped, keys = [], [], None
+    with ProgressBar("sweep") as bar:
+        for point, row, reason in sweep(args.config, args.vary, args.solver, progress=bar.update):
+            keys = list(point)
+            if row is None:
+                skipped.append((point, reason))
+            else:
+                rows.append([*point.values(), *(row[c] for c in SUMMARY_COLUMNS)])
+    for point, reason in skipped:
+        where = ", ".join(f"{k}={v:g}" for k, v in point.items())
+        print(f"skipped {where}: {reason}", file=sys.stderr)
+    print(f"{len(rows)} combination(s) solved, {len(skipped)} skipped")
+    if args.out and rows:
+        write_csv_atomic(args.out, [*keys, *SUMMARY_COLUMNS], np.array(rows))
+        print(f"wrote {args.out}")
+    return 0 if rows else 2
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pedaling", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"pedaling {__version__}")
@@ -116,6 +141,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="only print the URL (the default on a machine with no display)")
     p.add_argument("--html", type=Path, metavar="FILE", help="write a self-contained page and exit")
     p.set_defaults(run=cmd_view)
+    p = sub.add_parser("sweep", help="solve every combination of some config values")
+    p.add_argument("--config", type=Path, help="base config TOML (default: the embedded default case)")
+    p.add_argument("--vary", action="append", default=[], metavar="TABLE.KEY=VALUES",
+                   help="start:stop:count or v1,v2,... (repeatable)")
+    p.add_argument("--solver", choices=SOLVERS, default=DEFAULT_SOLVER)
+    p.add_argument("--out", type=Path, metavar="CSV", help="one row per solved combination")
+    p.set_defaults(run=cmd_sweep)
     p = sub.add_parser("urdf", help="write the URDF of the open tree for a config")
     p.add_argument("--config", type=Path, help="config TOML (default: the embedded default case)")
     p.add_argument("--out", type=Path, help="output file (default: standard output)")

@@ -100,15 +100,20 @@ class Config:
 def load_config(path: str | Path | None = None) -> Config:
     """Read and validate a config file; the embedded default case when `path` is None."""
     path = Path(path) if path is not None else DEFAULT_CONFIG
+    return config_from_dict(read_toml(path), source=path)
+
+
+def read_toml(path: str | Path) -> dict:
+    """The tables of a TOML file, unvalidated (ConfigError if missing or unreadable)."""
+    path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: config file not found")
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read: {exc}") from None
-    return config_from_dict(raw, source=path)
 
 
 def config_from_dict(raw: dict, source: Path | None = None) -> Config:

@@ -4,18 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .metrics import crank_power, cycle_mean
 from .result import ANATOMICAL, Result
-
-
-def cycle_mean(result: Result, values: np.ndarray) -> float:
-    """Mean over the cycle [unit of values]: the integral over crank angle divided by its span."""
-    angle = result["crank_angle_deg"]
-    return float(np.trapezoid(values, angle) / (angle[-1] - angle[0]))
-
-
-def crank_power(result: Result) -> np.ndarray:
-    """Propulsive crank power M_crank·q̇1 [W], positive when the pedal forces drive the crank."""
-    return result["M_crank"] * result["dq1"]
 
 
 def summary_rows(result: Result) -> list[tuple[str, float, float, float, float]]:

@@ -1,0 +1,34 @@
+"""A progress bar on the terminal (stderr), silent when stderr is not a terminal."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+
+class ProgressBar:
+    def __init__(self, label: str, width: int = 30, stream=None):
+        self.label, self.width = label, width
+        self.stream = stream or sys.stderr
+        self.active = self.stream.isatty()
+        self.start = time.monotonic()
+        self.last = 0.0
+
+    def update(self, done: int, total: int) -> None:
+        now = time.monotonic()
+        if not self.active or (now - self.last < 0.1 and done < total):
+            return
+        self.last = now
+        filled = int(self.width * done / max(total, 1))
+        rate = done / max(now - self.start, 1e-9)
+        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {done}/{total}"
+                          f" ({rate:.0f}/s)")
+        self.stream.flush()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.active:
+            self.stream.write("\n")
+            self.stream.flush()
