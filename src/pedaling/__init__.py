@@ -4,8 +4,9 @@ eight-bar, three-degree-of-freedom linkage (two solvers: Pinocchio and a hand-wr
 from .config import Config, load_config
 from .errors import ConfigError, GeometryError, InputDataError, PedalingError
 from .result import COLUMNS, Result
-from .solve import SOLVERS, solve
+from .solve import SOLVERS, TrialResult, solve, solve_trial
 
 __all__ = ["COLUMNS", "Config", "ConfigError", "GeometryError", "InputDataError",
-           "PedalingError", "Result", "SOLVERS", "load_config", "solve"]
+           "PedalingError", "Result", "SOLVERS", "TrialResult", "load_config", "solve",
+           "solve_trial"]
 __version__ = "0.1.0"

@@ -36,6 +36,10 @@ def _config(args):
 
 def cmd_solve(args) -> int:
     config = _config(args)
+    if args.trial:
+        return _solve_trial(args, config)
+    if args.cycles_out:
+        raise PedalingError("--cycles-out goes with --trial")
     result = solve(config, args.solver, forces=args.forces)
     source = args.config or "the embedded default case"
     print(f"pedaling {__version__}: {args.solver} solver, {source}, {len(result)} frames,"
@@ -122,6 +126,29 @@ def cmd_sweep(args) -> int:
     return 0 if rows else 2
 
 
+def _solve_trial(args, config) -> int:
+    from .progress import ProgressBar
+    from .solve import solve_trial
+
+    if args.forces:
+        raise PedalingError("--forces does not go with --trial: the trial holds its pedal forces")
+    with ProgressBar("solving") as bar:
+        trial = solve_trial(config, args.trial, args.solver, progress=bar.update)
+    samples, cycles = trial.samples, trial.cycles
+    duration = samples["time_s"][-1] - samples["time_s"][0]
+    print(f"pedaling {__version__}: {args.solver} solver, trial {args.trial}: {len(samples)} samples"
+          f" over {duration:.2f} s, {cycles.describe()}")
+    print("cycle mean:")
+    print(format_summary(cycles.mean_result()))
+    if args.out:
+        samples.to_csv(args.out)
+        print(f"wrote {args.out} ({len(samples)} rows, one per sample)")
+    if args.cycles_out:
+        cycles.to_csv(args.cycles_out)
+        print(f"wrote {args.cycles_out} (mean and SD over {cycles.count} cycles per crank angle)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pedaling", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"pedaling {__version__}")
@@ -130,7 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--cadence", type=float, metavar="RPM", help="cadence [rpm] (overrides the config)")
     p.add_argument("--step", type=float, metavar="DEG", help="crank-angle step [deg]")
-    p.add_argument("--out", type=Path, metavar="CSV", help="write the result table here")
+    p.add_argument("--trial", type=Path, metavar="CSV", help="a measured trial (time series) to solve")
+    p.add_argument("--out", type=Path, metavar="CSV", help="write the result table here (per sample for a trial)")
+    p.add_argument("--cycles-out", type=Path, metavar="CSV", help="with --trial: mean and SD per crank angle")
     p.set_defaults(run=cmd_solve)
     p = sub.add_parser("compare", help="both solvers side by side, largest difference per column")
     _common(p, solver=False)

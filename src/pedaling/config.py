@@ -33,7 +33,7 @@ _BIKE_REQUIRED = ("crank_length", "hip_height", "hip_setback")
 _BIKE_OPTIONAL = {"crank_inertia": 0.0, "crank_mass": 0.0}
 _MOTION_DEFAULTS = {"cadence_rpm": 60.0, "step_deg": 1.0, "foot_angle": PAPER_FOOT_ANGLE}
 MAX_STEP_DEG = 10.0  # coarser grids do not resolve the cycle
-_TOP_TABLES = ("bike", *SEGMENTS, *SIDES, "motion", "pedal_forces", "environment")
+_TOP_TABLES = ("bike", *SEGMENTS, *SIDES, "motion", "pedal_forces", "environment", "trial")
 
 
 @dataclass(frozen=True)
@@ -76,6 +76,26 @@ class Motion:
     foot_angle: tuple[float, float, float] = PAPER_FOOT_ANGLE
 
 
+TRIAL_COLUMNS = ("time_s", "crank_angle_deg", "Fx_R", "Fy_R", "Fx_L", "Fy_L", "Fn_R", "Ft_R",
+                 "Fn_L", "Ft_L", "foot_angle_R_deg", "foot_angle_L_deg", "pedal_angle_R_deg",
+                 "pedal_angle_L_deg")
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """How measured trials are read and smoothed ([trial] table).
+
+    `cutoff_hz` [Hz]: the zero-lag Butterworth low-pass applied to the measured angles before
+    differentiation (and to the forces when `filter_forces`); `pedal_offset_deg` [deg]: the
+    angle from the pedal (heel-to-toe) line down to this rider's ankle-to-spindle line, needed
+    for pedal-angle columns; `columns`: this file's names for the standard trial columns."""
+
+    cutoff_hz: float = 10.0
+    filter_forces: bool = True
+    pedal_offset_deg: float | None = None
+    columns: dict = field(default_factory=dict)
+
+
 @dataclass(frozen=True)
 class Config:
     bike: Bike
@@ -85,6 +105,7 @@ class Config:
     pedal_forces_file: Path | None = None  # None: the embedded default forces
     gravity: float = 9.81  # [m/s²]
     source: Path | None = None  # the file it was read from
+    trial: TrialSettings = field(default_factory=TrialSettings)
 
     def leg(self, side: str) -> Leg:
         return self.right if side == "right" else self.left
@@ -155,7 +176,26 @@ def config_from_dict(raw: dict, source: Path | None = None) -> Config:
     gravity = _number(env_raw, "gravity", where, "environment", 9.81)
     if not 0.0 <= gravity < 100.0:
         raise ConfigError(f"{where}: [environment] gravity = {gravity}: expected 0 to 100 m/s²")
-    return Config(bike, legs["right"], legs["left"], motion, forces_file, gravity, source)
+    return Config(bike, legs["right"], legs["left"], motion, forces_file, gravity, source,
+                  _trial(raw, where))
+
+
+def _trial(raw: dict, where: str) -> TrialSettings:
+    table = _table(raw, "trial", where)
+    _check_keys(table, ("cutoff_hz", "filter_forces", "pedal_offset_deg", "columns"), where, "[trial] ")
+    cutoff = _number(table, "cutoff_hz", where, "trial", 10.0)
+    if not cutoff > 0:
+        raise ConfigError(f"{where}: [trial] cutoff_hz = {cutoff}: must be > 0")
+    filter_forces = table.get("filter_forces", True)
+    if not isinstance(filter_forces, bool):
+        raise ConfigError(f"{where}: [trial] filter_forces = {filter_forces!r}: expected true or false")
+    offset = _number(table, "pedal_offset_deg", where, "trial") if "pedal_offset_deg" in table else None
+    columns = _table(table, "columns", where, prefix="trial.")
+    _check_keys(columns, TRIAL_COLUMNS, where, "[trial.columns] ")
+    for key, name in columns.items():
+        if not isinstance(name, str):
+            raise ConfigError(f"{where}: [trial.columns] {key} = {name!r}: expected the file's column name")
+    return TrialSettings(cutoff, filter_forces, offset, dict(columns))
 
 
 def _leg(raw: dict, side: str, where: str) -> Leg:

@@ -33,6 +33,11 @@ class Motion:
     def __len__(self) -> int:
         return self.q.shape[0]
 
+    def __getitem__(self, frames: slice) -> "Motion":
+        """The frames `frames` (a slice) of this motion."""
+        return Motion(self.crank_angle_deg[frames], self.time_s[frames], self.q[frames],
+                      self.dq[frames], self.ddq[frames])
+
 
 def crank_grid(step_deg: float) -> np.ndarray:
     """0, step, ..., 360 [deg] inclusive (the step divides 360)."""

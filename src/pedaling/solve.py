@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -10,10 +11,13 @@ from .config import Config, load_config
 from .errors import PedalingError
 from .forces import default_pedal_forces, pedal_forces_from_csv
 from .motion import Motion, constant_cadence
-from .result import Result
+from .cycles import CycleTable, cycle_table
+from .result import COLUMNS, Result
+from .trial import read_trial, trial_motion
 
 SOLVERS = ("pinocchio", "reference")
 DEFAULT_SOLVER = "pinocchio"
+CHUNK_FRAMES = 20_000  # frames solved at once in a trial: bounds the working memory
 
 
 def pedal_forces_for(config: Config, motion: Motion, forces=None) -> np.ndarray:
@@ -31,6 +35,19 @@ def pedal_forces_for(config: Config, motion: Motion, forces=None) -> np.ndarray:
     return forces
 
 
+def make_solver(config: Config, solver: str = DEFAULT_SOLVER):
+    """A function (motion, pedal_forces) → Result for the config, its models built once."""
+    if solver not in SOLVERS:
+        raise PedalingError(f"unknown solver {solver!r} (expected one of {', '.join(SOLVERS)})")
+    if solver == "reference":
+        from .reference import solve as reference
+
+        return lambda motion, pedal_forces: reference(config, motion, pedal_forces)
+    from .pinocchio_solver import Solver
+
+    return Solver(config).solve
+
+
 def solve(config: Config | None = None, solver: str = DEFAULT_SOLVER, *, forces=None,
           motion: Motion | None = None) -> Result:
     """Joint angles, rates, accelerations, moments and reaction forces over the grid.
@@ -40,12 +57,34 @@ def solve(config: Config | None = None, solver: str = DEFAULT_SOLVER, *, forces=
     the constant-cadence sweep of the config (for measured trials).
     """
     config = config if config is not None else load_config()
-    if solver not in SOLVERS:
-        raise PedalingError(f"unknown solver {solver!r} (expected one of {', '.join(SOLVERS)})")
+    run = make_solver(config, solver)
     motion = motion if motion is not None else constant_cadence(config)
-    pedal_forces = pedal_forces_for(config, motion, forces)
-    if solver == "reference":
-        from .reference import solve as run
-    else:
-        from .pinocchio_solver import solve as run
-    return run(config, motion, pedal_forces)
+    return run(motion, pedal_forces_for(config, motion, forces))
+
+
+@dataclass
+class TrialResult:
+    """A measured trial solved: `samples` (one row per sample) and `cycles` (mean and SD per
+    grid angle across the complete revolutions)."""
+
+    samples: Result
+    cycles: CycleTable
+
+
+def solve_trial(config: Config, path: str | Path, solver: str = DEFAULT_SOLVER, *,
+                chunk: int = CHUNK_FRAMES, progress=None) -> TrialResult:
+    """Solve a measured trial (trial.py) sample by sample, in chunks of `chunk` samples so that
+    the working memory stays bounded; `progress(done, total)` is called after each chunk."""
+    motion, pedal_forces = trial_motion(read_trial(path, config), config, path)
+    run = make_solver(config, solver)
+    n = len(motion)
+    columns = {name: np.empty(n) for name in COLUMNS}
+    for start in range(0, n, chunk):
+        frames = slice(start, min(start + chunk, n))
+        part = run(motion[frames], pedal_forces[frames])
+        for name in COLUMNS:
+            columns[name][frames] = part[name]
+        if progress:
+            progress(frames.stop, n)
+    samples = Result(columns, solver=solver)
+    return TrialResult(samples, cycle_table(samples, config.motion.step_deg))

@@ -1,0 +1,30 @@
+"""Filtering and differentiation of sampled signals (measured trials).
+
+The standard route of biomechanics (Winter 2009, ch. 3): a zero-lag low-pass Butterworth filter
+(2nd order run forwards and backwards, so 4th order overall with no phase lag), then central
+differences for the first and second time derivatives.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.signal import butter, sosfiltfilt
+
+ORDER = 2  # per pass; forwards and backwards make it 4th order
+PASSES = 2
+
+
+def lowpass(values: np.ndarray, rate_hz: float, cutoff_hz: float) -> np.ndarray:
+    """Zero-lag Butterworth low-pass of `values` (N, ...) sampled at `rate_hz` along axis 0.
+
+    The cutoff is corrected for the two passes (Winter 2009, eq. 3.32: the −3 dB point of the
+    forward-backward filter falls at the requested cutoff)."""
+    correction = (2 ** (1 / PASSES) - 1) ** 0.25  # 0.802 for two passes
+    sos = butter(ORDER, cutoff_hz / correction / (rate_hz / 2), output="sos")
+    return sosfiltfilt(sos, values, axis=0, padtype="odd", padlen=min(len(values) - 1, 3 * int(rate_hz / cutoff_hz)))
+
+
+def derivatives(values: np.ndarray, time: np.ndarray):
+    """First and second time derivatives by central differences (one-sided at the ends)."""
+    first = np.gradient(values, time, axis=0, edge_order=2)
+    return first, np.gradient(first, time, axis=0, edge_order=2)

@@ -1,0 +1,157 @@
+"""Measured trials: periodic inputs give the periodic solution back, drifting cadence keeps the
+power balance at every sample, and broken trials get clear errors."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import pedaling
+from pedaling.cli import main
+from pedaling.energy import energy_rate, joint_powers
+from pedaling.errors import InputDataError
+from pedaling.forces import default_pedal_forces, global_to_pedal_frame
+from pedaling.linkage import Linkage
+from pedaling.motion import foot_angle_curve
+
+HEADER = "time_s,crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L"
+
+
+def write_trial(path, t, q1, forces, header=HEADER, extra=None):
+    table = np.column_stack((t, np.degrees(q1) % 360.0, forces, *(extra or [])))
+    np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.12g")
+    return path
+
+
+def drifting_crank(rng, seconds, rate, rpm=60.0, drift=0.08):
+    """q1(t) [rad] with the cadence wandering by about ±`drift` of `rpm` (seeded)."""
+    t = np.arange(0.0, seconds, 1.0 / rate)
+    omega = 2 * math.pi * rpm / 60.0
+    phases = rng.uniform(0, 2 * math.pi, 3)
+    wobble = sum(drift / (k + 1) * np.sin(2 * math.pi * 0.15 * (k + 1) * t + p) / (2 * math.pi * 0.15 * (k + 1))
+                 for k, p in enumerate(phases))
+    return t, omega * (t + wobble) - math.radians(40)
+
+
+@pytest.fixture(scope="module")
+def steady_trial(tmp_path_factory):
+    t = np.arange(0.0, 5.3, 1e-3)
+    q1 = 2 * math.pi * t - math.radians(30)  # 60 rpm, starting 30° before top dead centre
+    return write_trial(tmp_path_factory.mktemp("trial") / "steady.csv", t, q1, default_pedal_forces(q1))
+
+
+@pytest.mark.parametrize("solver", ["reference", "pinocchio"])
+def test_constant_cadence_trial_cycle_mean_equals_the_periodic_solution(default_config, steady_trial, solver):
+    config = replace(default_config, trial=replace(default_config.trial, filter_forces=False))
+    trial = pedaling.solve_trial(config, steady_trial, solver)
+    assert trial.cycles.count == 5
+    np.testing.assert_allclose(trial.cycles.cadence_rpm, 60.0, rtol=1e-9)
+    periodic = pedaling.solve(default_config, solver)
+    mean = trial.cycles.mean_result()
+    for name in periodic.names:
+        scale = max(1.0, np.abs(periodic[name]).max())
+        np.testing.assert_allclose(mean[name], periodic[name], rtol=0, atol=1e-6 * scale, err_msg=name)
+    assert max(trial.cycles.sd[n].max() for n in ("M_knee_R", "M_hip_L")) < 1e-6
+
+
+def test_filtered_forces_stay_within_a_tenth_of_a_newton_metre(default_config, steady_trial):
+    """The default 10 Hz low-pass only trims the pedal forces' harmonics above the 8th."""
+    mean = pedaling.solve_trial(default_config, steady_trial, "reference").cycles.mean_result()
+    periodic = pedaling.solve(default_config, "reference")
+    for name in ("M_hip_R", "M_knee_R", "M_ankle_R", "M_crank"):
+        assert np.abs(mean[name] - periodic[name]).max() < 0.1
+
+
+@pytest.fixture(scope="module")
+def drifting_trial(tmp_path_factory):
+    rng = np.random.default_rng(42)
+    t, q1 = drifting_crank(rng, 8.0, 500.0, rpm=75.0)
+    F = default_pedal_forces(q1) + rng.normal(0, 2.0, (t.size, 4))  # measurement noise [N]
+    q2, _, _ = foot_angle_curve([-0.4, -0.1, 1.95], q1, 0, 0)
+    fn_r, ft_r = global_to_pedal_frame(F[:, 0], F[:, 1], q2)
+    q3, _, _ = foot_angle_curve([-0.4, -0.1, 1.95], q1 + math.pi, 0, 0)
+    fn_l, ft_l = global_to_pedal_frame(F[:, 2], F[:, 3], q3)
+    path = tmp_path_factory.mktemp("trial") / "drift.csv"
+    return write_trial(path, t, q1, np.column_stack((fn_r, ft_r, fn_l, ft_l)),
+                       header="time_s,crank_angle_deg,Fn_R,Ft_R,Fn_L,Ft_L,foot_angle_R_deg,foot_angle_L_deg",
+                       extra=[np.degrees(q2), np.degrees(q3)])
+
+
+def test_drifting_cadence_trial_balances_power_at_every_sample_in_both_solvers(default_config, drifting_trial):
+    a = pedaling.solve_trial(default_config, drifting_trial, "pinocchio")
+    b = pedaling.solve_trial(default_config, drifting_trial, "reference", chunk=1500)
+    assert a.cycles.count >= 8 and a.cycles.cadence_rpm.max() - a.cycles.cadence_rpm.min() > 3.0
+    for name in a.samples.names:
+        np.testing.assert_allclose(a.samples[name], b.samples[name], rtol=0, atol=1e-8, err_msg=name)
+    powers = joint_powers(a.samples)
+    peak = max(np.abs(p).max() for p in powers.values())
+    np.testing.assert_allclose(sum(powers.values()), energy_rate(Linkage.from_config(default_config), a.samples),
+                               rtol=0, atol=1e-9 * peak)
+    assert not np.allclose(a.samples["ddq1"], 0.0, atol=0.5)  # the cadence really drifts
+
+
+def test_renamed_columns_are_read_through_the_config(default_config, steady_trial, tmp_path):
+    text = steady_trial.read_text().replace("time_s,crank_angle_deg", "Time,Crank", 1)
+    renamed = tmp_path / "renamed.csv"
+    renamed.write_text(text)
+    config = replace(default_config, trial=replace(default_config.trial, columns={"time_s": "Time", "crank_angle_deg": "Crank"}))
+    a = pedaling.solve_trial(config, renamed, "reference")
+    b = pedaling.solve_trial(default_config, steady_trial, "reference")
+    np.testing.assert_array_equal(a.samples["M_knee_R"], b.samples["M_knee_R"])
+
+
+def _bad(tmp_path, t, q1, forces=None, **kw):
+    forces = default_pedal_forces(q1) if forces is None else forces
+    return write_trial(tmp_path / "bad.csv", t, q1, forces, **kw)
+
+
+@pytest.mark.parametrize("case,message", [
+    ("short", "too short: it holds no full revolution"),
+    ("gap", "gap of 0.051 s in time_s at row 1002 (t = 0.999 s"),
+    ("backwards", "the crank runs backwards"),
+    ("time", "time_s repeats"),
+    ("slow rate", "sample rate 20 Hz is too low for the filter cutoff 10 Hz"),
+    ("pedal angle", "pedal_angle_R_deg needs [trial] pedal_offset_deg"),
+    ("missing", "missing column 'Fy_L'"),
+    ("nan", "row 12, column 'Fx_R': nan is not finite"),
+])
+def test_broken_trial_gets_a_clear_error(default_config, tmp_path, case, message):
+    t = np.arange(0.0, 3.0, 1e-3)
+    q1 = 2 * math.pi * t
+    if case == "short":
+        path = _bad(tmp_path, t[:900], q1[:900] + 0.3)
+    elif case == "gap":
+        keep = (t < 1.0) | (t > 1.049)
+        path = _bad(tmp_path, t[keep], q1[keep])
+    elif case == "backwards":
+        path = _bad(tmp_path, t, -q1)
+    elif case == "time":
+        t2 = t.copy(); t2[100] = t2[99]
+        path = _bad(tmp_path, t2, q1)
+    elif case == "slow rate":
+        path = _bad(tmp_path, t[::50], q1[::50])
+    elif case == "pedal angle":
+        path = _bad(tmp_path, t, q1, header=HEADER + ",pedal_angle_R_deg", extra=[np.zeros_like(t)])
+    elif case == "missing":
+        path = tmp_path / "bad.csv"
+        path.write_text("time_s,crank_angle_deg,Fx_R,Fy_R,Fx_L\n0,0,1,1,1\n")
+    else:
+        path = _bad(tmp_path, t, q1)
+        lines = path.read_text().splitlines()
+        lines[11] = lines[11].replace(lines[11].split(",")[2], "nan", 1)
+        path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(InputDataError) as info:
+        pedaling.solve_trial(default_config, path, "reference")
+    assert message in str(info.value) and str(path) in str(info.value)
+
+
+def test_solve_trial_command_writes_samples_and_cycles(steady_trial, tmp_path, capsys):
+    out, cycles = tmp_path / "samples.csv", tmp_path / "cycles.csv"
+    assert main(["solve", "--trial", str(steady_trial), "--solver", "reference",
+                 "--out", str(out), "--cycles-out", str(cycles)]) == 0
+    text = capsys.readouterr().out
+    assert "5300 samples" in text and "5 cycles, cadence 60.0 to 60.0 rpm" in text and "cycle mean:" in text
+    assert len(out.read_text().splitlines()) == 5301
+    header = cycles.read_text().splitlines()[0].split(",")
+    assert header[:3] == ["crank_angle_deg", "time_s_mean", "time_s_sd"] and "M_knee_R_sd" in header
