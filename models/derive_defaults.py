@@ -180,6 +180,10 @@ foot_angle  = [{-7 * math.pi / 45:.10f}, {-math.pi / 45:.10f}, {11 * math.pi / 1
 
 [environment]
 gravity = 9.81
+
+[trial]
+cutoff_hz = 10.0        # Hz, zero-lag Butterworth for measured angles and forces (README: Measured trials)
+pedal_offset_deg = {r['sole_offset_deg']:.3f} # deg, pedal (sole) line down to the ankle-spindle line of this foot
 """
 
 
