@@ -141,8 +141,9 @@ def test_broken_trial_gets_a_clear_error(default_config, tmp_path, case, message
         lines = path.read_text().splitlines()
         lines[11] = lines[11].replace(lines[11].split(",")[2], "nan", 1)
         path.write_text("\n".join(lines) + "\n")
+    no_offset = replace(default_config, trial=replace(default_config.trial, pedal_offset_deg=None))
     with pytest.raises(InputDataError) as info:
-        pedaling.solve_trial(default_config, path, "reference")
+        pedaling.solve_trial(no_offset, path, "reference")
     assert message in str(info.value) and str(path) in str(info.value)
 
 
