@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import subprocess
 import sys
 import time
 import tracemalloc
@@ -65,11 +66,42 @@ def peak_memory(fn):
     return peak / 2**20
 
 
+def long_trial(path: Path, seconds: float, rate: float = 1000.0) -> int:
+    """A trial of `seconds` at `rate` with a drifting cadence around 80 rpm and noisy forces."""
+    from pedaling.forces import default_pedal_forces
+
+    rng = np.random.default_rng(0)
+    t = np.arange(0.0, seconds, 1.0 / rate)
+    omega = 2 * np.pi * 80 / 60
+    q1 = omega * (t + 0.05 * np.sin(2 * np.pi * 0.02 * t) / (2 * np.pi * 0.02))
+    forces = default_pedal_forces(q1) + rng.normal(0, 2.0, (t.size, 4))
+    np.savetxt(path, np.column_stack((t, np.degrees(q1) % 360, forces)), delimiter=",", comments="",
+               header="time_s,crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L", fmt="%.9g")
+    return t.size
+
+
+def child_trial(config, path, solver) -> None:
+    import resource
+
+    from pedaling.solve import solve_trial
+
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    start = time.perf_counter()
+    solve_trial(config, path, solver)
+    elapsed = time.perf_counter() - start
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before  # [KiB] on Linux
+    print(elapsed, peak / 1024)
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", type=Path)
     parser.add_argument("--repeat", type=int, default=30)
+    parser.add_argument("--trial-seconds", type=float, default=600.0, help="long trial length at 1000 Hz (0: skip)")
+    parser.add_argument("--child-trial", nargs=2, metavar=("CSV", "SOLVER"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.child_trial:
+        return child_trial(pedaling.load_config(args.config), *args.child_trial)
     config = pedaling.load_config(args.config)
     motion = constant_cadence(config)
     forces = pedal_forces_for(config, motion)
@@ -108,6 +140,28 @@ def main(argv=None) -> None:
         med, _ = timed(fn, 3)
         print(f"long grid {n} frames, {name:9s}: {n / med * 1e3:10.0f} frames/s, "
               f"peak memory {peak_memory(fn):6.1f} MiB (output table {table_mb:.1f} MiB)")
+    if args.trial_seconds > 0:
+        import tempfile
+
+        from pedaling.solve import solve_trial
+        from pedaling.trial import read_trial, trial_motion
+
+        with tempfile.TemporaryDirectory() as folder:
+            path = Path(folder) / "long_trial.csv"
+            n = long_trial(path, args.trial_seconds)
+            table_mb = n * len(pedaling.COLUMNS) * 8 / 2**20
+            start = time.perf_counter()
+            trial_motion(read_trial(path, config), config, path)
+            prep = time.perf_counter() - start
+            print(f"long trial {n} samples: reading, filtering and differentiating {prep:.2f} s")
+            for name in ("pinocchio", "reference"):
+                # in a fresh process: the time untouched by tracemalloc, the peak from the kernel
+                child = subprocess.run([sys.executable, __file__, "--child-trial", str(path), name]
+                                       + (["--config", str(args.config)] if args.config else []),
+                                       capture_output=True, text=True, check=True)
+                elapsed, peak = (float(x) for x in child.stdout.split())
+                print(f"long trial {n} samples, {name:9s}: {elapsed:6.2f} s in all ({n / elapsed:8.0f} samples/s),"
+                      f" peak memory above start {peak:6.1f} MiB (output table {table_mb:.1f} MiB)")
 
 
 if __name__ == "__main__":

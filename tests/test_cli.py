@@ -50,6 +50,18 @@ def _forces(tmp_path, lines):
     return ["--forces", str(path)]
 
 
+def _trial(tmp_path, seconds=3.0, gap=False, backwards=False):
+    t = np.arange(0.0, seconds, 1e-3)
+    if gap:
+        t = t[(t < 1.0) | (t > 1.1)]
+    q1 = np.degrees(2 * np.pi * t) * (-1 if backwards else 1)
+    rows = [HEADER.replace("crank_angle_deg", "time_s,crank_angle_deg")]
+    rows += [f"{ti:.6f},{qi % 360:.6f},10,-200,5,-50" for ti, qi in zip(t, q1)]
+    path = tmp_path / "trial.csv"
+    path.write_text("\n".join(rows) + "\n")
+    return ["--trial", str(path)]
+
+
 CASES = {
     "missing config": (lambda t: ["--config", str(t / "none.toml")], "config file not found"),
     "unknown key": (lambda t: _config(t, "hip_setback ", "hip_setbak "), "did you mean 'hip_setback'"),
@@ -73,6 +85,10 @@ CASES = {
     "header only": (lambda t: _forces(t, [HEADER]), "no data rows"),
     "not periodic": (lambda t: _forces(t, [HEADER] + _good_rows()[:-1] + ["360,99,1,1,1"]), "must repeat the first"),
     "step arg": (lambda t: ["--step", "7"], "must divide 360"),
+    "trial gap": (lambda t: _trial(t, gap=True), "gap of"),
+    "trial backwards": (lambda t: _trial(t, backwards=True), "the crank runs backwards"),
+    "trial short": (lambda t: _trial(t, seconds=0.5), "too short"),
+    "trial with forces": (lambda t: _trial(t) + ["--forces", str(t / "f.csv")], "--forces does not go with --trial"),
     "cadence arg": (lambda t: ["--cadence", "-5"], "must be >= 0"),
 }
 

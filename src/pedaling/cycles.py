@@ -1,5 +1,6 @@
 """Revolutions of a trial: split at the right pedal's top dead centre (q1 = 2πk), each resampled
-onto the crank-angle grid, then the mean and standard deviation across cycles of every column."""
+onto the crank-angle grid, then the mean and standard deviation across cycles of every column.
+Only complete revolutions count: the partial ones at the start and end are left out."""
 
 from __future__ import annotations
 
@@ -7,13 +8,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from .motion import crank_grid
 from .result import Result
 from .tables import write_csv_atomic
 
-MARGIN = 3  # samples kept beyond each end of a cycle for the spline
 
 
 @dataclass
@@ -44,27 +43,37 @@ class CycleTable:
                 f" (mean {c.mean():.1f})")
 
 
+def lagrange_weights(x: np.ndarray, targets: np.ndarray):
+    """Indices (M, 4) and weights (M, 4) of four-point (cubic) Lagrange interpolation at
+    `targets` in the increasing samples `x`: the two samples each side of every target."""
+    i = np.clip(np.searchsorted(x, targets) - 1, 1, len(x) - 3)
+    index = i[:, None] + np.arange(-1, 3)
+    nodes = x[index]
+    weights = np.ones_like(nodes)
+    for j in range(4):
+        for m in range(4):
+            if m != j:
+                weights[:, j] *= (targets - nodes[:, m]) / (nodes[:, j] - nodes[:, m])
+    return index, weights
+
+
 def cycle_table(samples: Result, step_deg: float = 1.0) -> CycleTable:
-    """Split the per-sample result into revolutions and average them on the grid."""
+    """Split the per-sample result into revolutions and average them on the grid: every column
+    is resampled at q1 = 2πk + grid angle by cubic Lagrange interpolation in q1."""
     q1 = samples["q1"]
-    grid = crank_grid(step_deg)
+    grid = np.radians(crank_grid(step_deg))
     first, last = math.ceil(q1[0] / (2 * math.pi)), math.floor(q1[-1] / (2 * math.pi))
-    names = [c for c in samples.names if c != "crank_angle_deg"]
-    table = np.column_stack([samples[c] for c in names])
-    stacks, cadences = [], []
-    for k in range(first, last):
-        start, end = 2 * math.pi * k, 2 * math.pi * (k + 1)
-        lo = max(int(np.searchsorted(q1, start)) - MARGIN, 0)
-        hi = min(int(np.searchsorted(q1, end)) + MARGIN, len(q1))
-        spline = CubicSpline(q1[lo:hi], table[lo:hi])
-        values = spline(start + np.radians(grid))
-        t_start, t_end = values[0, names.index("time_s")], values[-1, names.index("time_s")]
-        values[:, names.index("time_s")] -= t_start  # time since this cycle's top dead centre
-        values[:, names.index("q1")] -= start  # q1 from 0 to 2π in every cycle
-        stacks.append(values)
-        cadences.append(60.0 / (t_end - t_start))
-    cycles = np.stack(stacks)  # (cycles, grid, columns)
-    ddof = 1 if len(stacks) > 1 else 0
-    mean = {"crank_angle_deg": grid, **{c: cycles[:, :, j].mean(axis=0) for j, c in enumerate(names)}}
-    sd = {"crank_angle_deg": np.zeros_like(grid), **{c: cycles[:, :, j].std(axis=0, ddof=ddof) for j, c in enumerate(names)}}
-    return CycleTable(grid, mean, sd, len(stacks), np.array(cadences))
+    turns = np.arange(first, last)
+    targets = (2 * math.pi * turns[:, None] + grid).ravel()
+    index, weights = lagrange_weights(q1, targets)
+    shape = (turns.size, grid.size)
+    resampled = {c: np.einsum("mj,mj->m", samples[c][index], weights).reshape(shape)
+                 for c in samples.names if c != "crank_angle_deg"}
+    t_start, t_end = resampled["time_s"][:, 0].copy(), resampled["time_s"][:, -1].copy()
+    resampled["time_s"] -= t_start[:, None]  # time since each cycle's top dead centre
+    resampled["q1"] -= 2 * math.pi * turns[:, None]  # q1 from 0 to 2π in every cycle
+    ddof = 1 if turns.size > 1 else 0
+    degrees = crank_grid(step_deg)
+    mean = {"crank_angle_deg": degrees, **{c: v.mean(axis=0) for c, v in resampled.items()}}
+    sd = {"crank_angle_deg": np.zeros_like(degrees), **{c: v.std(axis=0, ddof=ddof) for c, v in resampled.items()}}
+    return CycleTable(degrees, mean, sd, int(turns.size), 60.0 / (t_end - t_start))

@@ -39,7 +39,8 @@ class SegmentTerms:
     a term l·e(φ_b) adds to a point's velocity (l e' φ̇) and acceleration (l (e' φ̈ − e φ̇²))."""
 
     def __init__(self, phi, dphi, ddphi):
-        self.e, ep = unit(phi), unit_prime(phi)  # (N, 8, 2)
+        s, c = np.sin(phi), np.cos(phi)
+        self.e, ep = np.stack((s, c), axis=-1), np.stack((c, -s), axis=-1)  # (N, 8, 2)
         w = dphi[..., None]
         self.ev = ep * w
         self.ea = ep * ddphi[..., None] - self.e * w**2

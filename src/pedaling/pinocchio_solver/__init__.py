@@ -34,16 +34,18 @@ class Solver:
         return self.pm.configuration(joint_angles_from_absolute(*q_in.T, t4, t5, t6, t7))
 
     def solve(self, motion: Motion, pedal_forces: np.ndarray) -> Result:
-        q_in, angles_deg = motion.q, motion.crank_angle_deg
-        Q, V, A, Jc = self.kinematics.solve(self.closed_form_guess(motion), q_in, motion.dq,
+        geometric = motion.with_reduced_crank()
+        q_in, angles_deg = geometric.q, motion.crank_angle_deg
+        Q, V, A, Jc = self.kinematics.solve(self.closed_form_guess(geometric), q_in, motion.dq,
                                             motion.ddq, angles_deg)
         n = len(motion)
         phi, dphi, ddphi = (np.zeros((n, 8)) for _ in range(3))
         phi[:, 1:] = self.kinematics.absolute_angles(Q)
-        phi[:, 1] = q_in[:, 0] + (phi[:, 1] - q_in[:, 0] + np.pi) % (2 * np.pi) - np.pi  # continuous q1
+        q1 = q_in[:, 0] + (phi[:, 1] - q_in[:, 0] + np.pi) % (2 * np.pi) - np.pi  # in [0, 2π)
         dphi[:, 1:] = V @ self.pm.S_absolute.T
         ddphi[:, 1:] = A @ self.pm.S_absolute.T
-        moments, reactions = moments_and_reactions(self.rnea, Q, V, A, Jc, phi[:, 1], phi[:, 1:], pedal_forces)
+        moments, reactions = moments_and_reactions(self.rnea, Q, V, A, Jc, q1, phi[:, 1:], pedal_forces)
+        phi[:, 1] = motion.q[:, 0] + (q1 - q_in[:, 0])  # the caller's continuous q1
         return Result.from_solution(angles_deg, motion.time_s, phi, dphi, ddphi, pedal_forces,
                                     moments, reactions, solver="pinocchio")
 

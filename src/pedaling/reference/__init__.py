@@ -24,13 +24,15 @@ def body_angles(q, theta) -> np.ndarray:
 def solve(config: Config, motion: Motion, pedal_forces: np.ndarray) -> Result:
     """Kinematics (eqs. 1-15) then Newton-Euler (eqs. 16-22) at every frame of `motion`."""
     linkage = Linkage.from_config(config)
+    geometric = motion.with_reduced_crank()
     theta, dtheta, ddtheta = solve_kinematics(
-        linkage, motion.q, motion.dq, motion.ddq, motion.crank_angle_deg
+        linkage, geometric.q, motion.dq, motion.ddq, motion.crank_angle_deg
     )
-    phi = body_angles(motion.q, theta)
+    phi = body_angles(geometric.q, theta)
     dphi = body_angles(motion.dq, dtheta)
     ddphi = body_angles(motion.ddq, ddtheta)
     R, M = inverse_dynamics(linkage, phi, dphi, ddphi, pedal_forces)
+    phi[:, 1] = motion.q[:, 0]  # the caller's continuous q1
     names = [CONVENTIONS_NAME[name] for name, _, _ in JOINTS]
     moments = {name: M[:, j] for j, name in enumerate(names)}
     reactions = {name: R[:, j] for j, name in enumerate(names)}
