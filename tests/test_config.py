@@ -97,5 +97,7 @@ def test_python_face_of_conventions(tmp_path):
     assert result["M_knee_R"].shape == (361,)
     result.to_csv(tmp_path / "out.csv")
     header = (tmp_path / "out.csv").read_text().splitlines()[0].split(",")
-    assert header == list(pedaling.COLUMNS)
+    assert header[:len(pedaling.COLUMNS)] == list(pedaling.COLUMNS)
+    assert header[len(pedaling.COLUMNS):] == [f"P_{j}" for j in ("crank", "hip_R", "knee_R", "ankle_R",
+                                                                "hip_L", "knee_L", "ankle_L")] + ["crank_power"]
     assert math.isclose(result["crank_angle_deg"][-1], 360.0)

@@ -24,7 +24,7 @@ from riders import random_riders
 def _assert_solvers_agree(config, forces=None):
     a = pedaling.solve(config, "pinocchio", forces=forces)
     b = pedaling.solve(config, "reference", forces=forces)
-    assert a.names == b.names == list(pedaling.COLUMNS)
+    assert a.names == b.names and a.names[:len(pedaling.COLUMNS)] == list(pedaling.COLUMNS)
     for name in a.names:
         np.testing.assert_allclose(a[name], b[name], rtol=0, atol=TOLERANCE[column_kind(name)],
                                    err_msg=name)
@@ -166,4 +166,4 @@ def test_compare_command_exits_0_and_lists_every_column():
     assert run.returncode == 0, run.stdout + run.stderr
     for name in pedaling.COLUMNS:
         assert f"\n{name} " in run.stdout
-    assert "all 54 columns within tolerance" in run.stdout
+    assert "all 62 columns within tolerance" in run.stdout  # CONVENTIONS' 54 and 8 powers

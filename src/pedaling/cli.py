@@ -14,7 +14,7 @@ from . import __version__
 from .config import load_config
 from .errors import PedalingError
 from .solve import DEFAULT_SOLVER, SOLVERS, solve
-from .summary import format_summary
+from .summary import format_metrics, format_summary
 
 
 def _common(parser: argparse.ArgumentParser, solver=True) -> None:
@@ -45,6 +45,7 @@ def cmd_solve(args) -> int:
     print(f"pedaling {__version__}: {args.solver} solver, {source}, {len(result)} frames,"
           f" {config.motion.cadence_rpm:g} rpm")
     print(format_summary(result))
+    print(format_metrics(result))
     if args.out:
         result.to_csv(args.out)
         print(f"wrote {args.out} ({len(result)} rows, {len(result.names)} columns)")
@@ -140,6 +141,7 @@ def _solve_trial(args, config) -> int:
           f" over {duration:.2f} s, {cycles.describe()}")
     print("cycle mean:")
     print(format_summary(cycles.mean_result()))
+    print(format_metrics(cycles.mean_result()))
     if args.out:
         samples.to_csv(args.out)
         print(f"wrote {args.out} ({len(samples)} rows, one per sample)")

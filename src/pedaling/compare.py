@@ -8,9 +8,9 @@ from .result import Result
 
 # Tolerances of `pedaling compare` (issue 3), by the kind of column.
 TOLERANCE = {"angle": 1e-10, "rate": 1e-9, "acceleration": 1e-8, "moment": 1e-8, "force": 1e-8,
-             "grid": 1e-12}
+             "power": 1e-8, "grid": 1e-12}
 UNIT = {"angle": "rad", "rate": "rad/s", "acceleration": "rad/s²", "moment": "N·m", "force": "N",
-        "grid": ""}
+        "power": "W", "grid": ""}
 
 
 def column_kind(name: str) -> str:
@@ -24,6 +24,8 @@ def column_kind(name: str) -> str:
         return "angle"
     if name.startswith(("F", "Rx_", "Ry_")):
         return "force"
+    if name.startswith("P_") or name == "crank_power":
+        return "power"
     return "moment"
 
 

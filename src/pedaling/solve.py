@@ -10,6 +10,7 @@ import numpy as np
 from .config import Config, load_config
 from .errors import PedalingError
 from .forces import default_pedal_forces, pedal_forces_from_csv
+from .metrics import power_columns
 from .motion import Motion, constant_cadence
 from .cycles import CycleTable, cycle_table
 from .result import COLUMNS, Result
@@ -59,7 +60,13 @@ def solve(config: Config | None = None, solver: str = DEFAULT_SOLVER, *, forces=
     config = config if config is not None else load_config()
     run = make_solver(config, solver)
     motion = motion if motion is not None else constant_cadence(config)
-    return run(motion, pedal_forces_for(config, motion, forces))
+    return with_powers(run(motion, pedal_forces_for(config, motion, forces)))
+
+
+def with_powers(result: Result) -> Result:
+    """The result with its joint powers P_<joint> and crank_power [W] appended as columns."""
+    result.columns.update(power_columns(result))
+    return result
 
 
 @dataclass
@@ -86,5 +93,5 @@ def solve_trial(config: Config, path: str | Path, solver: str = DEFAULT_SOLVER, 
             columns[name][frames] = part[name]
         if progress:
             progress(frames.stop, n)
-    samples = Result(columns, solver=solver)
+    samples = with_powers(Result(columns, solver=solver))
     return TrialResult(samples, cycle_table(samples, config.motion.step_deg))
