@@ -151,6 +151,22 @@ def _solve_trial(args, config) -> int:
     return 0
 
 
+def cmd_export_opensim(args) -> int:
+    from .opensim_export import export_opensim
+
+    config = _config(args)
+    if args.trial:
+        from .solve import solve_trial
+
+        result, periodic = solve_trial(config, args.trial, args.solver).samples, False
+    else:
+        result, periodic = solve(config, args.solver, forces=args.forces), True
+    for path in export_opensim(config, result, args.out, periodic=periodic):
+        print(f"wrote {path}")
+    print(f"run OpenSim's Inverse Dynamics in {args.out}: opensim-cmd run-tool inverse_dynamics_setup.xml")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pedaling", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"pedaling {__version__}")
@@ -179,6 +195,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--solver", choices=SOLVERS, default=DEFAULT_SOLVER)
     p.add_argument("--out", type=Path, metavar="CSV", help="one row per solved combination")
     p.set_defaults(run=cmd_sweep)
+    p = sub.add_parser("export-opensim", help="the model, motion and pedal loads as OpenSim files")
+    _common(p)
+    p.add_argument("--trial", type=Path, metavar="CSV", help="export a measured trial's samples")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR")
+    p.set_defaults(run=cmd_export_opensim)
     p = sub.add_parser("urdf", help="write the URDF of the open tree for a config")
     p.add_argument("--config", type=Path, help="config TOML (default: the embedded default case)")
     p.add_argument("--out", type=Path, help="output file (default: standard output)")
