@@ -167,6 +167,53 @@ def cmd_export_opensim(args) -> int:
     return 0
 
 
+def _load_source(path: Path | None, trial: Path | None, config_path: Path | None, solver: str, args=None):
+    """(label, config, cycle Result, SD dict or None) of a config (periodic) or a trial."""
+    from .solve import solve_trial
+
+    if trial is not None:
+        config = load_config(config_path)
+        cycles = solve_trial(config, trial, solver).cycles
+        return trial.stem, config, cycles.mean_result(), cycles.sd
+    config = load_config(path if path is not None else config_path)
+    forces = getattr(args, "forces", None) if args is not None else None
+    return (path.stem if path else "default"), config, solve(config, solver, forces=forces), None
+
+
+def cmd_plot(args) -> int:
+    from viz.figures import Series, all_figures
+
+    label, config, result, sd = _load_source(None, args.trial, args.config, args.solver, args)
+    paths = all_figures([Series(label, result, sd)], config.bike.crank_length, args.out)
+    print(f"wrote {len(paths)} files to {args.out}: " + ", ".join(sorted({p.stem for p in paths})))
+    return 0
+
+
+def cmd_compare_trials(args) -> int:
+    from viz.figures import Series, all_figures
+
+    from .metrics import summary
+    from .tables import write_text_atomic
+
+    loaded = []
+    for item in (args.a, args.b):
+        is_trial = item.suffix.lower() == ".csv"
+        loaded.append(_load_source(None if is_trial else item, item if is_trial else None, args.config, args.solver))
+    (la, ca, ra, sa), (lb, cb, rb, sb) = loaded
+    if la == lb:
+        la, lb = f"A: {la}", f"B: {lb}"
+    paths = all_figures([Series(la, ra, sa), Series(lb, rb, sb)], ca.bike.crank_length, args.out)
+    ma, mb = summary(ra), summary(rb)
+    lines = ["metric,A,B,B_minus_A"] + [f"{k},{ma[k]:.10g},{mb[k]:.10g},{mb[k] - ma[k]:.10g}" for k in ma]
+    table = Path(args.out) / "metrics.csv"
+    write_text_atomic(table, "\n".join(lines) + "\n")
+    print(f"{'metric':<36}{'A':>12}{'B':>12}{'B - A':>12}")
+    for k in ma:
+        print(f"{k:<36}{ma[k]:12.4g}{mb[k]:12.4g}{mb[k] - ma[k]:12.4g}")
+    print(f"wrote {table} and {len(paths)} figure files to {args.out} (A: {args.a}, B: {args.b})")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pedaling", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"pedaling {__version__}")
@@ -200,6 +247,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trial", type=Path, metavar="CSV", help="export a measured trial's samples")
     p.add_argument("--out", type=Path, required=True, metavar="DIR")
     p.set_defaults(run=cmd_export_opensim)
+    p = sub.add_parser("plot", help="the figures of a cycle (PNG and PDF)")
+    _common(p)
+    p.add_argument("--trial", type=Path, metavar="CSV", help="plot a trial's cycle mean ± SD")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR")
+    p.set_defaults(run=cmd_plot)
+    p = sub.add_parser("compare-trials", help="two results overlaid, and their metrics side by side")
+    p.add_argument("a", type=Path, help="a config TOML (periodic) or a trial CSV")
+    p.add_argument("b", type=Path, help="a config TOML (periodic) or a trial CSV")
+    p.add_argument("--config", type=Path, help="the rider's config for trial CSVs")
+    p.add_argument("--solver", choices=SOLVERS, default=DEFAULT_SOLVER)
+    p.add_argument("--out", type=Path, required=True, metavar="DIR")
+    p.set_defaults(run=cmd_compare_trials)
     p = sub.add_parser("urdf", help="write the URDF of the open tree for a config")
     p.add_argument("--config", type=Path, help="config TOML (default: the embedded default case)")
     p.add_argument("--out", type=Path, help="output file (default: standard output)")
