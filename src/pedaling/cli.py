@@ -44,12 +44,21 @@ def cmd_solve(args) -> int:
     source = args.config or "the embedded default case"
     print(f"pedaling {__version__}: {args.solver} solver, {source}, {len(result)} frames,"
           f" {config.motion.cadence_rpm:g} rpm")
+    _print_cycle(result)
+    _write(result, args.out, f"{len(result)} rows, {len(result.names)} columns")
+    return 0
+
+
+def _print_cycle(result) -> None:
     print(format_summary(result))
     print(format_metrics(result))
-    if args.out:
-        result.to_csv(args.out)
-        print(f"wrote {args.out} ({len(result)} rows, {len(result.names)} columns)")
-    return 0
+
+
+def _write(table, path, what: str) -> None:
+    """Write a result or cycle table to `path` (if given), atomically, and say so."""
+    if path:
+        table.to_csv(path)
+        print(f"wrote {path} ({what})")
 
 
 def cmd_compare(args) -> int:
@@ -140,14 +149,9 @@ def _solve_trial(args, config) -> int:
     print(f"pedaling {__version__}: {args.solver} solver, trial {args.trial}: {len(samples)} samples"
           f" over {duration:.2f} s, {cycles.describe()}")
     print("cycle mean:")
-    print(format_summary(cycles.mean_result()))
-    print(format_metrics(cycles.mean_result()))
-    if args.out:
-        samples.to_csv(args.out)
-        print(f"wrote {args.out} ({len(samples)} rows, one per sample)")
-    if args.cycles_out:
-        cycles.to_csv(args.cycles_out)
-        print(f"wrote {args.cycles_out} (mean and SD over {cycles.count} cycles per crank angle)")
+    _print_cycle(cycles.mean_result())
+    _write(samples, args.out, f"{len(samples)} rows, one per sample")
+    _write(cycles, args.cycles_out, f"mean and SD over {cycles.count} cycles per crank angle")
     return 0
 
 
@@ -167,23 +171,23 @@ def cmd_export_opensim(args) -> int:
     return 0
 
 
-def _load_source(path: Path | None, trial: Path | None, config_path: Path | None, solver: str, args=None):
-    """(label, config, cycle Result, SD dict or None) of a config (periodic) or a trial."""
+def _load_source(config_path: Path | None, trial: Path | None, solver: str, forces=None):
+    """(label, config, cycle Result, SD dict or None): a trial's cycle mean, else the config's
+    periodic solution."""
     from .solve import solve_trial
 
+    config = load_config(config_path)
     if trial is not None:
-        config = load_config(config_path)
         cycles = solve_trial(config, trial, solver).cycles
         return trial.stem, config, cycles.mean_result(), cycles.sd
-    config = load_config(path if path is not None else config_path)
-    forces = getattr(args, "forces", None) if args is not None else None
-    return (path.stem if path else "default"), config, solve(config, solver, forces=forces), None
+    label = config_path.stem if config_path else "default"
+    return label, config, solve(config, solver, forces=forces), None
 
 
 def cmd_plot(args) -> int:
     from viz.figures import Series, all_figures
 
-    label, config, result, sd = _load_source(None, args.trial, args.config, args.solver, args)
+    label, config, result, sd = _load_source(args.config, args.trial, args.solver, args.forces)
     paths = all_figures([Series(label, result, sd)], config.bike.crank_length, args.out)
     print(f"wrote {len(paths)} files to {args.out}: " + ", ".join(sorted({p.stem for p in paths})))
     return 0
@@ -198,7 +202,7 @@ def cmd_compare_trials(args) -> int:
     loaded = []
     for item in (args.a, args.b):
         is_trial = item.suffix.lower() == ".csv"
-        loaded.append(_load_source(None if is_trial else item, item if is_trial else None, args.config, args.solver))
+        loaded.append(_load_source(args.config if is_trial else item, item if is_trial else None, args.solver))
     (la, ca, ra, sa), (lb, cb, rb, sb) = loaded
     if la == lb:
         la, lb = f"A: {la}", f"B: {lb}"

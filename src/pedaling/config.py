@@ -7,13 +7,14 @@ the table and the key.
 
 from __future__ import annotations
 
-import difflib
 import math
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .errors import ConfigError
+from .validation import (check_bike, check_keys, check_motion, check_segment, number, subtable,
+                         triple)
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
 # In a wheel the models travel inside the package; in the source tree they sit at the top.
@@ -32,7 +33,6 @@ _SEGMENT_KEYS = ("length", "mass", "com", "inertia")
 _BIKE_REQUIRED = ("crank_length", "hip_height", "hip_setback")
 _BIKE_OPTIONAL = {"crank_inertia": 0.0, "crank_mass": 0.0}
 _MOTION_DEFAULTS = {"cadence_rpm": 60.0, "step_deg": 1.0, "foot_angle": PAPER_FOOT_ANGLE}
-MAX_STEP_DEG = 10.0  # coarser grids do not resolve the cycle
 _TOP_TABLES = ("bike", *SEGMENTS, *SIDES, "motion", "pedal_forces", "environment", "trial")
 
 
@@ -114,7 +114,7 @@ class Config:
         """A copy with some `Motion` fields changed (validated like the file's)."""
         where = "command line"
         motion = replace(self.motion, **changes)
-        _check_motion(motion, where)
+        check_motion(motion, where)
         return replace(self, motion=motion)
 
 
@@ -140,27 +140,27 @@ def read_toml(path: str | Path) -> dict:
 def config_from_dict(raw: dict, source: Path | None = None) -> Config:
     """Build a `Config` from the parsed TOML tables (relative files are taken from `source`)."""
     where = str(source) if source is not None else "config"
-    _check_keys(raw, _TOP_TABLES, where, "")
-    bike_raw = _table(raw, "bike", where, required=True)
-    _check_keys(bike_raw, (*_BIKE_REQUIRED, *_BIKE_OPTIONAL), where, "[bike] ")
+    check_keys(raw, _TOP_TABLES, where, "")
+    bike_raw = subtable(raw, "bike", where, required=True)
+    check_keys(bike_raw, (*_BIKE_REQUIRED, *_BIKE_OPTIONAL), where, "[bike] ")
     bike = Bike(
-        **{k: _number(bike_raw, k, where, "bike") for k in _BIKE_REQUIRED},
-        **{k: _number(bike_raw, k, where, "bike", v) for k, v in _BIKE_OPTIONAL.items()},
+        **{k: number(bike_raw, k, where, "bike") for k in _BIKE_REQUIRED},
+        **{k: number(bike_raw, k, where, "bike", v) for k, v in _BIKE_OPTIONAL.items()},
     )
-    _check_bike(bike, where)
+    check_bike(bike, where)
     legs = {side: _leg(raw, side, where) for side in SIDES}
 
-    motion_raw = _table(raw, "motion", where)
-    _check_keys(motion_raw, tuple(_MOTION_DEFAULTS), where, "[motion] ")
+    motion_raw = subtable(raw, "motion", where)
+    check_keys(motion_raw, tuple(_MOTION_DEFAULTS), where, "[motion] ")
     motion = Motion(
-        cadence_rpm=_number(motion_raw, "cadence_rpm", where, "motion", 60.0),
-        step_deg=_number(motion_raw, "step_deg", where, "motion", 1.0),
-        foot_angle=_triple(motion_raw, "foot_angle", where),
+        cadence_rpm=number(motion_raw, "cadence_rpm", where, "motion", 60.0),
+        step_deg=number(motion_raw, "step_deg", where, "motion", 1.0),
+        foot_angle=triple(motion_raw, "foot_angle", where, PAPER_FOOT_ANGLE),
     )
-    _check_motion(motion, where)
+    check_motion(motion, where)
 
-    forces_raw = _table(raw, "pedal_forces", where)
-    _check_keys(forces_raw, ("file",), where, "[pedal_forces] ")
+    forces_raw = subtable(raw, "pedal_forces", where)
+    check_keys(forces_raw, ("file",), where, "[pedal_forces] ")
     forces_file = None
     if "file" in forces_raw:
         if not isinstance(forces_raw["file"], str):
@@ -171,9 +171,9 @@ def config_from_dict(raw: dict, source: Path | None = None) -> Config:
         if not forces_file.is_file():
             raise ConfigError(f"{where}: [pedal_forces] file: {forces_file} not found")
 
-    env_raw = _table(raw, "environment", where)
-    _check_keys(env_raw, ("gravity",), where, "[environment] ")
-    gravity = _number(env_raw, "gravity", where, "environment", 9.81)
+    env_raw = subtable(raw, "environment", where)
+    check_keys(env_raw, ("gravity",), where, "[environment] ")
+    gravity = number(env_raw, "gravity", where, "environment", 9.81)
     if not 0.0 <= gravity < 100.0:
         raise ConfigError(f"{where}: [environment] gravity = {gravity}: expected 0 to 100 m/s²")
     return Config(bike, legs["right"], legs["left"], motion, forces_file, gravity, source,
@@ -181,17 +181,17 @@ def config_from_dict(raw: dict, source: Path | None = None) -> Config:
 
 
 def _trial(raw: dict, where: str) -> TrialSettings:
-    table = _table(raw, "trial", where)
-    _check_keys(table, ("cutoff_hz", "filter_forces", "pedal_offset_deg", "columns"), where, "[trial] ")
-    cutoff = _number(table, "cutoff_hz", where, "trial", 10.0)
+    table = subtable(raw, "trial", where)
+    check_keys(table, ("cutoff_hz", "filter_forces", "pedal_offset_deg", "columns"), where, "[trial] ")
+    cutoff = number(table, "cutoff_hz", where, "trial", 10.0)
     if not cutoff > 0:
         raise ConfigError(f"{where}: [trial] cutoff_hz = {cutoff}: must be > 0")
     filter_forces = table.get("filter_forces", True)
     if not isinstance(filter_forces, bool):
         raise ConfigError(f"{where}: [trial] filter_forces = {filter_forces!r}: expected true or false")
-    offset = _number(table, "pedal_offset_deg", where, "trial") if "pedal_offset_deg" in table else None
-    columns = _table(table, "columns", where, prefix="trial.")
-    _check_keys(columns, TRIAL_COLUMNS, where, "[trial.columns] ")
+    offset = number(table, "pedal_offset_deg", where, "trial") if "pedal_offset_deg" in table else None
+    columns = subtable(table, "columns", where, prefix="trial.")
+    check_keys(columns, TRIAL_COLUMNS, where, "[trial.columns] ")
     for key, name in columns.items():
         if not isinstance(name, str):
             raise ConfigError(f"{where}: [trial.columns] {key} = {name!r}: expected the file's column name")
@@ -199,116 +199,20 @@ def _trial(raw: dict, where: str) -> TrialSettings:
 
 
 def _leg(raw: dict, side: str, where: str) -> Leg:
-    side_raw = _table(raw, side, where)
-    _check_keys(side_raw, SEGMENTS, where, f"[{side}] ")
+    side_raw = subtable(raw, side, where)
+    check_keys(side_raw, SEGMENTS, where, f"[{side}] ")
     segments = {}
     for name in SEGMENTS:
-        shared = _table(raw, name, where)
-        own = _table(side_raw, name, where, prefix=f"{side}.")
-        _check_keys(shared, _SEGMENT_KEYS, where, f"[{name}] ")
-        _check_keys(own, _SEGMENT_KEYS, where, f"[{side}.{name}] ")
+        shared = subtable(raw, name, where)
+        own = subtable(side_raw, name, where, prefix=f"{side}.")
+        check_keys(shared, _SEGMENT_KEYS, where, f"[{name}] ")
+        check_keys(own, _SEGMENT_KEYS, where, f"[{side}.{name}] ")
         merged = {**shared, **own}
         table = f"{side}.{name}" if own else name
-        values = {k: _number(merged, k, where, table) for k in _SEGMENT_KEYS}
+        values = {k: number(merged, k, where, table) for k in _SEGMENT_KEYS}
         segment = Segment(**values)
-        _check_segment(segment, where, f"{side} {name}")
+        check_segment(segment, where, f"{side} {name}")
         segments[name] = segment
     return Leg(**segments)
 
 
-def _check_bike(bike: Bike, where: str) -> None:
-    for key in ("crank_length", "hip_height"):
-        _positive(getattr(bike, key), where, f"[bike] {key}")
-    for key in ("crank_inertia", "crank_mass"):
-        if getattr(bike, key) < 0:
-            raise ConfigError(f"{where}: [bike] {key} = {getattr(bike, key)}: must not be negative")
-    for key in ("crank_length", "hip_height", "hip_setback"):
-        value = getattr(bike, key)
-        if abs(value) > 3.0:
-            raise ConfigError(
-                f"{where}: [bike] {key} = {value}: lengths are in metres"
-                f" (did you give millimetres? {value} mm = {value / 1000:g} m)"
-            )
-
-
-def _check_segment(seg: Segment, where: str, name: str) -> None:
-    for key in _SEGMENT_KEYS:
-        _positive(getattr(seg, key), where, f"{name} {key}")
-    if seg.length > 3.0:
-        raise ConfigError(
-            f"{where}: {name} length = {seg.length}: lengths are in metres"
-            f" (did you give millimetres? {seg.length} mm = {seg.length / 1000:g} m)"
-        )
-    if seg.com > seg.length:
-        raise ConfigError(
-            f"{where}: {name} com = {seg.com} m lies outside the segment (length {seg.length} m)"
-        )
-
-
-def _check_motion(motion: Motion, where: str) -> None:
-    if motion.cadence_rpm < 0:
-        raise ConfigError(f"{where}: [motion] cadence_rpm = {motion.cadence_rpm}: must be >= 0")
-    if motion.cadence_rpm > 300:
-        raise ConfigError(f"{where}: [motion] cadence_rpm = {motion.cadence_rpm}: above 300 rpm")
-    step = motion.step_deg
-    if not step > 0:
-        raise ConfigError(f"{where}: [motion] step_deg = {step}: must be > 0")
-    if step > MAX_STEP_DEG:
-        hint = " (it looks like a cadence in rpm: the cadence is cadence_rpm)" if step >= 20 else ""
-        raise ConfigError(f"{where}: [motion] step_deg = {step}: at most {MAX_STEP_DEG:g}°{hint}")
-    n = 360.0 / step
-    if abs(n - round(n)) > 1e-9 * n:
-        raise ConfigError(
-            f"{where}: [motion] step_deg = {step}: must divide 360 (e.g. 0.5, 1, 2, 5)"
-        )
-    if not all(math.isfinite(a) for a in motion.foot_angle):
-        raise ConfigError(f"{where}: [motion] foot_angle: values must be finite")
-
-
-def _table(raw: dict, key: str, where: str, required=False, prefix="") -> dict:
-    if key not in raw:
-        if required:
-            raise ConfigError(f"{where}: missing table [{prefix}{key}]")
-        return {}
-    if not isinstance(raw[key], dict):
-        raise ConfigError(f"{where}: [{prefix}{key}] must be a table, not a value")
-    return raw[key]
-
-
-def _check_keys(table: dict, allowed, where: str, label: str) -> None:
-    for key in table:
-        if key not in allowed:
-            close = difflib.get_close_matches(key, allowed, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else f" (expected one of {', '.join(allowed)})"
-            raise ConfigError(f"{where}: {label}unknown key '{key}'{hint}")
-
-
-def _number(table: dict, key: str, where: str, name: str, default=None) -> float:
-    if key not in table:
-        if default is None:
-            raise ConfigError(f"{where}: [{name}] missing key '{key}'")
-        return float(default)
-    value = table[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{where}: [{name}] {key} = {value!r}: expected a number")
-    if not math.isfinite(value):
-        raise ConfigError(f"{where}: [{name}] {key} = {value}: must be finite")
-    return float(value)
-
-
-def _triple(table: dict, key: str, where: str) -> tuple[float, float, float]:
-    if key not in table:
-        return PAPER_FOOT_ANGLE
-    value = table[key]
-    if (
-        not isinstance(value, list)
-        or len(value) != 3
-        or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
-    ):
-        raise ConfigError(f"{where}: [motion] {key} = {value!r}: expected [A1, A2, A3] in rad")
-    return tuple(float(v) for v in value)
-
-
-def _positive(value: float, where: str, label: str) -> None:
-    if not value > 0:
-        raise ConfigError(f"{where}: {label} = {value}: must be > 0")
