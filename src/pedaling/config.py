@@ -153,8 +153,8 @@ def config_from_dict(raw: dict, source: Path | None = None) -> Config:
     motion_raw = subtable(raw, "motion", where)
     check_keys(motion_raw, tuple(_MOTION_DEFAULTS), where, "[motion] ")
     motion = Motion(
-        cadence_rpm=number(motion_raw, "cadence_rpm", where, "motion", 60.0),
-        step_deg=number(motion_raw, "step_deg", where, "motion", 1.0),
+        cadence_rpm=number(motion_raw, "cadence_rpm", where, "motion", _MOTION_DEFAULTS["cadence_rpm"]),
+        step_deg=number(motion_raw, "step_deg", where, "motion", _MOTION_DEFAULTS["step_deg"]),
         foot_angle=triple(motion_raw, "foot_angle", where, PAPER_FOOT_ANGLE),
     )
     check_motion(motion, where)
