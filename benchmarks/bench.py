@@ -143,7 +143,6 @@ def main(argv=None) -> None:
     if args.trial_seconds > 0:
         import tempfile
 
-        from pedaling.solve import solve_trial
         from pedaling.trial import read_trial, trial_motion
 
         with tempfile.TemporaryDirectory() as folder:

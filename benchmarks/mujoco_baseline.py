@@ -97,7 +97,7 @@ class MujocoBaseline:
                             "ankle_R": t4[0] - q_in[0, 1], "hip_L": -t7[0], "knee_L": t7[0] - t6[0],
                             "ankle_L": t6[0] - q_in[0, 2]}.items():
             qpos[self.qadr[name]] = value
-        bodies = {s: (m.body(f"crank").id, m.body(f"foot_{s}").id) for s in ("R", "L")}
+        bodies = {s: (m.body("crank").id, m.body(f"foot_{s}").id) for s in ("R", "L")}
         for k in range(n):
             for _ in range(30):
                 Jc, c = self._jacobian_and_residual(qpos)

@@ -16,7 +16,7 @@ HEADER = "crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L"
 
 def _good_rows(step=10):
     angles = np.arange(0, 361, step)
-    return [f"{a},{10 + a / 100},{-200},{5},{-50}" for a in angles[:-1]] + [f"360,10,-200,5,-50"]
+    return [f"{a},{10 + a / 100},{-200},{5},{-50}" for a in angles[:-1]] + ["360,10,-200,5,-50"]
 
 
 def test_solve_prints_the_summary_of_the_default_case():

@@ -1,7 +1,6 @@
 """The Pinocchio solver: its model against the config, its constraint Jacobian against finite
 differences, RNEA identities, and every result column against the reference solver."""
 
-import math
 import subprocess
 import sys
 
@@ -11,7 +10,6 @@ import pytest
 
 import pedaling
 from pedaling.config import config_from_dict
-from pedaling.motion import constant_cadence
 from pedaling.pinocchio_solver import build
 from pedaling.pinocchio_solver.kinematics import LoopKinematics
 from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute

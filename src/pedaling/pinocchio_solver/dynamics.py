@@ -60,7 +60,6 @@ class ReactionRNEA:
 def moments_and_reactions(rnea: ReactionRNEA, Q, V, A, Jc, q1, angles, pedal_forces):
     """Per CONVENTIONS joint: moments (N,) [N·m] and reaction forces (N, 2) [N], global
     components, proximal on distal. `angles` (N, 7) absolute, `pedal_forces` (N, 4) [N]."""
-    pm = rnea.pm
     tau_all = rnea.generalized_forces(Q, V, A)
     # λ: force on each foot (−F) in its crank pin's frame, turned by −ψ_crank = q1.
     c, s = np.cos(q1), np.sin(q1)
