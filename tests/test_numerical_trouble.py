@@ -9,6 +9,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 import pedaling
 from pedaling.closure import NearSingularWarning
+from pedaling.compare import TOLERANCE, column_kind
 from pedaling.config import config_from_dict
 from pedaling.energy import energy_rate, joint_powers
 from pedaling.errors import ConvergenceError, GeometryError, PedalingError
@@ -25,7 +26,7 @@ def _with_hip(config, hip_height):
 
 @pytest.mark.parametrize("solver", ["reference", "pinocchio"])
 def test_unreachable_pedal_names_side_angles_and_millimetres(default_config, solver):
-    with pytest.raises(GeometryError, match=r"right leg cannot reach the pedal at crank angle \d+° to \d+° .* mm beyond"):
+    with pytest.raises(GeometryError, match=r"right leg cannot reach the pedal at crank angle \d+° to \d+° \(\d+ frames\): the leg is \d+\.\d mm short"):
         pedaling.solve(_with_hip(default_config, 0.80), solver)
 
 
@@ -78,7 +79,7 @@ def test_any_rider_either_raises_a_pedaling_error_or_balances_power_in_both_solv
         return
     for name in a.names:
         assert np.isfinite(a[name]).all()
-        np.testing.assert_allclose(a[name], b[name], rtol=1e-7, atol=1e-7, err_msg=name)
+        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=TOLERANCE[column_kind(name)], err_msg=name)
     powers = joint_powers(a)
     peak = max(1.0, max(np.abs(p).max() for p in powers.values()))
     np.testing.assert_allclose(sum(powers.values()), energy_rate(Linkage.from_config(config), a),

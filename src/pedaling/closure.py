@@ -49,14 +49,14 @@ def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
     dist = np.hypot(span[:, 0], span[:, 1])
     too_far = dist - (l_thigh + l_shank)
     too_near = abs(l_thigh - l_shank) - dist
-    for excess, what in ((too_far, "cannot reach the pedal"), (too_near, "is folded too far")):
+    for excess, what, relation in ((too_far, "cannot reach the pedal", "beyond thigh + shank"),
+                                   (too_near, "is folded too far", "short of |thigh - shank|")):
         bad = excess >= 0.0
         if bad.any():
-            where = _angles_text(q1, bad, angles_deg)
             raise GeometryError(
-                f"{side} leg {what} at crank angle {where}: the hip-ankle distance is"
-                f" {1000 * excess.max():.1f} mm {'beyond thigh + shank' if excess is too_far else 'short of |thigh - shank|'}"
-                f" (check hip_height, hip_setback, crank_length and the {side} segment lengths)"
+                f"{side} leg {what} at crank angle {_angles_text(q1, bad, angles_deg)}: the leg is"
+                f" {1000 * excess.max():.1f} mm short (the hip-ankle distance is that far {relation};"
+                f" check hip_height, hip_setback, crank_length and the {side} segment lengths)"
             )
     along = (l_thigh**2 - l_shank**2 + dist**2) / (2.0 * dist)
     height = np.sqrt(np.maximum(l_thigh**2 - along**2, 0.0))
