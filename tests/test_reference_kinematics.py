@@ -136,3 +136,13 @@ def test_foot_angle_rates_match_central_differences(default_config):
     at = lambda t: foot_angle_curve(coeffs, q1 + omega * t + 0.5 * alpha * t**2, omega + alpha * t, alpha)
     np.testing.assert_allclose(dbeta, (at(h)[0] - at(-h)[0]) / (2 * h), rtol=0, atol=1e-8)
     np.testing.assert_allclose(ddbeta, (at(h)[1] - at(-h)[1]) / (2 * h), rtol=0, atol=1e-7)
+
+
+def test_blockwise_inverse_of_J_equals_the_general_inverse(cases):
+    from pedaling.reference.kinematics import inverse_J
+
+    lk, motion = cases[2]
+    theta = _position(lk, motion.q)
+    J = jacobian_J(lk, theta)
+    assert np.abs(J[:, :2, 2:]).max() == 0 and np.abs(J[:, 2:, :2]).max() == 0  # block-diagonal
+    np.testing.assert_allclose(inverse_J(J), np.linalg.inv(J), rtol=0, atol=1e-12)

@@ -115,6 +115,18 @@ def newton_raphson(lk: Linkage, q, theta0, tol=TOLERANCE, max_iterations=MAX_ITE
     )
 
 
+def inverse_J(J):
+    """J⁻¹ (N, 4, 4). J is block-diagonal, one 2×2 block per leg (each leg's loop depends on its
+    own shank and thigh angles only), so each block is inverted exactly by the 2×2 formula."""
+    J_inv = np.zeros_like(J)
+    for a in (0, 2):
+        block = J[:, a:a + 2, a:a + 2]
+        det = block[:, 0, 0] * block[:, 1, 1] - block[:, 0, 1] * block[:, 1, 0]
+        J_inv[:, a, a], J_inv[:, a + 1, a + 1] = block[:, 1, 1] / det, block[:, 0, 0] / det
+        J_inv[:, a, a + 1], J_inv[:, a + 1, a] = -block[:, 0, 1] / det, -block[:, 1, 0] / det
+    return J_inv
+
+
 def velocity_coefficients(J_inv, B):
     """K = −J⁻¹B (eq. 12), shape (N, 4, 3), from J⁻¹ (N, 4, 4)."""
     return -J_inv @ B
@@ -136,7 +148,7 @@ def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
     t6, t7 = assemble_leg(lk, "left", q[:, 0], q[:, 2], angles_deg)
     theta, _ = newton_raphson(lk, q, np.column_stack((t4, t5, t6, t7)))
     theta = wrap(theta)
-    J_inv = np.linalg.inv(jacobian_J(lk, theta))  # well conditioned away from full extension
+    J_inv = inverse_J(jacobian_J(lk, theta))
     K = velocity_coefficients(J_inv, jacobian_B(lk, q))
     dtheta = (K @ dq[..., None])[..., 0]  # eq. 11
     L = L_matrices(lk, q, theta, J_inv, K)
