@@ -20,12 +20,15 @@ from .summary import format_metrics, format_summary
 def _common(parser: argparse.ArgumentParser, solver=True) -> None:
     parser.add_argument("--config", type=Path, help="config TOML (default: the embedded default case)")
     parser.add_argument("--forces", type=Path, help="pedal-force CSV (overrides the config's)")
+    parser.add_argument("--cadence", type=float, metavar="RPM", help="cadence [rpm] (overrides the config)")
+    parser.add_argument("--step", type=float, metavar="DEG", help="crank-angle step [deg]")
     if solver:
         parser.add_argument("--solver", choices=SOLVERS, default=DEFAULT_SOLVER)
 
 
-def _config(args):
-    config = load_config(args.config)
+def _config(args, config=None):
+    """The config of --config (or `config`), with --cadence and --step applied."""
+    config = config if config is not None else load_config(args.config)
     changes = {}
     if getattr(args, "cadence", None) is not None:
         changes["cadence_rpm"] = args.cadence
@@ -171,12 +174,14 @@ def cmd_export_opensim(args) -> int:
     return 0
 
 
-def _load_source(config_path: Path | None, trial: Path | None, solver: str, forces=None):
+def _load_source(config_path: Path | None, trial: Path | None, solver: str, forces=None, args=None):
     """(label, config, cycle Result, SD dict or None): a trial's cycle mean, else the config's
     periodic solution."""
     from .solve import solve_trial
 
     config = load_config(config_path)
+    if args is not None:
+        config = _config(args, config)
     if trial is not None:
         cycles = solve_trial(config, trial, solver).cycles
         return trial.stem, config, cycles.mean_result(), cycles.sd
@@ -187,7 +192,7 @@ def _load_source(config_path: Path | None, trial: Path | None, solver: str, forc
 def cmd_plot(args) -> int:
     from viz.figures import Series, all_figures
 
-    label, config, result, sd = _load_source(args.config, args.trial, args.solver, args.forces)
+    label, config, result, sd = _load_source(args.config, args.trial, args.solver, args.forces, args)
     paths = all_figures([Series(label, result, sd)], config.bike.crank_length, args.out)
     print(f"wrote {len(paths)} files to {args.out}: " + ", ".join(sorted({p.stem for p in paths})))
     return 0
@@ -224,8 +229,6 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("solve", help="joint torques over one crank cycle")
     _common(p)
-    p.add_argument("--cadence", type=float, metavar="RPM", help="cadence [rpm] (overrides the config)")
-    p.add_argument("--step", type=float, metavar="DEG", help="crank-angle step [deg]")
     p.add_argument("--trial", type=Path, metavar="CSV", help="a measured trial (time series) to solve")
     p.add_argument("--out", type=Path, metavar="CSV", help="write the result table here (per sample for a trial)")
     p.add_argument("--cycles-out", type=Path, metavar="CSV", help="with --trial: mean and SD per crank angle")

@@ -34,7 +34,8 @@ def format_metrics(result: Result) -> str:
     m = summary(result)
     lines = [f"{'work per cycle [J]':<26}{'positive':>9}{'negative':>9}{'share':>7}"]
     for joint, row in joint_work(result).items():
-        lines.append(f"{joint:<26}{row['positive']:9.2f}{row['negative']:9.2f}{100 * row['share']:6.1f}%")
+        share = f"{100 * row['share']:6.1f}%" if row["share"] == row["share"] else "      -"  # nan: no work
+        lines.append(f"{joint:<26}{row['positive']:9.2f}{row['negative']:9.2f}{share}")
     lines.append(f"crank work         {m['crank_work_J']:8.2f} J per cycle")
     for s in SIDES:
         lines.append(f"pedal {s}: index of effectiveness {m[f'index_of_effectiveness_{s}']:.3f}, torque"
