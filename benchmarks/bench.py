@@ -150,9 +150,19 @@ def main(argv=None) -> None:
             n = long_trial(path, args.trial_seconds)
             table_mb = n * len(pedaling.COLUMNS) * 8 / 2**20
             start = time.perf_counter()
-            trial_motion(read_trial(path, config), config, path)
+            motion_t, forces_t = trial_motion(read_trial(path, config), config, path)
             prep = time.perf_counter() - start
             print(f"long trial {n} samples: reading, filtering and differentiating {prep:.2f} s")
+            from pedaling.solve import CHUNK_FRAMES, make_solver
+
+            for name in ("pinocchio", "reference"):
+                run = make_solver(config, name)
+                start = time.perf_counter()
+                for first in range(0, n, CHUNK_FRAMES):
+                    frames = slice(first, min(first + CHUNK_FRAMES, n))
+                    run(motion_t[frames], forces_t[frames])
+                elapsed = time.perf_counter() - start
+                print(f"long trial {n} samples, {name:9s} solver alone: {n / elapsed:8.0f} frames/s")
             for name in ("pinocchio", "reference"):
                 # in a fresh process: the time untouched by tracemalloc, the peak from the kernel
                 child = subprocess.run([sys.executable, __file__, "--child-trial", str(path), name]
