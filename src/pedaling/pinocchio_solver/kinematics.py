@@ -36,25 +36,27 @@ class LoopKinematics:
         self.data = pm.model.createData()
         self.cdata = [c.createData() for c in pm.constraints]
         self.zero_a = np.zeros(pm.model.nv)
+        self.loops = (self.model, self.data, *pm.constraints, *self.cdata)
 
     def absolute_angles(self, q: np.ndarray) -> np.ndarray:
         """(..., 7): q1, q2, q3, theta4..theta7 [rad] of configuration(s) q (not wrapped)."""
         return np.stack(absolute_from_joint_angles(self.pm.joint_angles(q)), axis=-1)
 
-    def constraint_rows(self, q: np.ndarray, residual=None, jacobian=None):
-        """In-plane residual c(q) (4,) [m] and Jacobian Jc (4, nv) of both loops, stacked."""
-        model, data = self.model, self.data
-        (c0, c1), (d0, d1) = self.pm.constraints, self.cdata
-        residual = np.empty(4) if residual is None else residual
-        jacobian = np.empty((4, model.nv)) if jacobian is None else jacobian
+    def loop_rows(self, q: np.ndarray, error: np.ndarray, jacobian: np.ndarray) -> None:
+        """Both loops at q: their 3-D residuals into `error` (2, 3) [m] and Jacobians into
+        `jacobian` (2, 3, nv). The z rows are identically zero in this planar model."""
+        model, data, c0, c1, d0, d1 = self.loops  # the solver's hot path: no lookups
         pin.computeJointJacobians(model, data, q)  # also places the joints (forward kinematics)
         c0.calc(model, data, d0)
         c1.calc(model, data, d1)
-        residual[:2] = d0.constraint_position_error[:IN_PLANE_ROWS]
-        residual[2:] = d1.constraint_position_error[:IN_PLANE_ROWS]
-        jacobian[:2] = c0.jacobian(model, data, d0)[:IN_PLANE_ROWS]
-        jacobian[2:] = c1.jacobian(model, data, d1)[:IN_PLANE_ROWS]
-        return residual, jacobian
+        error[0], error[1] = d0.constraint_position_error, d1.constraint_position_error
+        jacobian[0], jacobian[1] = c0.jacobian(model, data, d0), c1.jacobian(model, data, d1)
+
+    def constraint_rows(self, q: np.ndarray):
+        """In-plane residual c(q) (4,) [m] and Jacobian Jc (4, nv) of both loops, stacked."""
+        error, jacobian = np.empty((2, 3)), np.empty((2, 3, self.model.nv))
+        self.loop_rows(q, error, jacobian)
+        return error[:, :IN_PLANE_ROWS].reshape(4), jacobian[:, :IN_PLANE_ROWS].reshape(4, -1)
 
     def _residual(self, c, q, q_in):
         return np.concatenate((c, _wrap_pi(self.absolute_angles(q)[:3] - q_in)))
@@ -75,34 +77,28 @@ class LoopKinematics:
     def solve(self, Q, q_in, dq_in, ddq_in, angles_deg):
         """Close every frame from the starting configurations `Q` (N, nq), then velocities and
         accelerations. Returns Q, V, A ((N, nq), (N, nv), (N, nv)) and Jc (N, 4, nv)."""
-        model, data = self.model, self.data
-        (c0, c1), (d0, d1) = self.pm.constraints, self.cdata
+        model, data, c0, c1, d0, d1 = self.loops
         n, nv = len(Q), model.nv
         Q = np.array(Q)
-        # Pass 1: residuals and Jacobians of both loops at every frame (3-D rows, kept whole).
+        # Pass 1: residuals and Jacobians of both loops at every frame; Newton-Raphson where the
+        # starting configuration does not already close the loops.
         error, jacobian = np.empty((n, 2, 3)), np.empty((n, 2, 3, nv))
-        # (the methods are bound to locals: this loop is the solver's hot path)
-        jacobians, calc0, calc1, jac0, jac1 = pin.computeJointJacobians, c0.calc, c1.calc, c0.jacobian, c1.jacobian
+        rows = self.loop_rows
         for q, e, J in zip(Q, error, jacobian):
-            jacobians(model, data, q)  # also places the joints
-            calc0(model, data, d0)
-            calc1(model, data, d1)
-            e[0], e[1] = d0.constraint_position_error, d1.constraint_position_error
-            J[0], J[1] = jac0(model, data, d0), jac1(model, data, d1)
-        C = error[:, :, :IN_PLANE_ROWS].reshape(n, 4)
-        Jc = jacobian[:, :, :IN_PLANE_ROWS].reshape(n, 4, nv)
+            rows(q, e, J)
         inputs = _wrap_pi(self.absolute_angles(Q)[:, :3] - q_in)
-        for k in np.flatnonzero(np.maximum(np.abs(C).max(1), np.abs(inputs).max(1)) >= TOLERANCE):
+        for k in np.flatnonzero(np.maximum(np.abs(error).max((1, 2)), np.abs(inputs).max(1)) >= TOLERANCE):
             Q[k] = self.close(Q[k], q_in[k], where=f" at crank angle {angles_deg[k]:g}°")
-            self.constraint_rows(Q[k], C[k], Jc[k])
+            self.loop_rows(Q[k], error[k], jacobian[k])
+        Jc = jacobian[:, :, :IN_PLANE_ROWS].reshape(n, 4, nv)
         system = np.concatenate((Jc, np.broadcast_to(self.pm.S, (n, 3, nv))), axis=1)  # [Jc; S]
         V = np.linalg.solve(system, np.concatenate((np.zeros((n, 4)), dq_in), axis=1)[..., None])[..., 0]
         # Pass 2: the drift J̇c v, the constraint acceleration error at a = 0.
-        drift, zero, kinematics = np.empty((n, 2, 3)), self.zero_a, pin.forwardKinematics
+        drift = np.empty((n, 2, 3))
         for q, v, b in zip(Q, V, drift):
-            kinematics(model, data, q, v, zero)
-            calc0(model, data, d0)
-            calc1(model, data, d1)
+            pin.forwardKinematics(model, data, q, v, self.zero_a)
+            c0.calc(model, data, d0)
+            c1.calc(model, data, d1)
             b[0], b[1] = d0.constraint_acceleration_error, d1.constraint_acceleration_error
         drift = drift[:, :, :IN_PLANE_ROWS].reshape(n, 4)
         A = np.linalg.solve(system, np.concatenate((-drift, ddq_in), axis=1)[..., None])[..., 0]
