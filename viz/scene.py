@@ -18,7 +18,7 @@ from meshcat.animation import Animation
 
 import pedaling
 from pedaling.pinocchio_solver import build
-from pedaling.pinocchio_solver.model import joint_angles_from_absolute
+from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute
 from pedaling.pinocchio_solver.urdf import VISUAL_LEFT_OFFSET, urdf_text
 from pedaling.result import ANGLE_NAMES
 
@@ -30,6 +30,7 @@ EXTENSOR, FLEXOR = 0x2ca02c, 0x9467bd  # green, purple
 FORCE_COLOUR = 0xd62728
 Y_TO_Z = tf.rotation_matrix(math.pi / 2, [1, 0, 0])  # meshcat cylinders lie along local y
 DISC_Z = {"R": 0.07, "L": -VISUAL_LEFT_OFFSET + 0.05}  # discs just in front of each leg
+MARKERS = ("crank", "hip_R", "knee_R", "ankle_R", "spindle_R", "knee_L", "ankle_L", "spindle_L")
 LEGEND = [
     "pedaling: seated pedalling, seen from the rider's right",
     "orange: right leg   blue: left leg (behind)",
@@ -100,9 +101,9 @@ def build_scene(vis, config: pedaling.Config, posed: Posed) -> None:
     root["seat_tube"].set_object(g.Box([0.03, float(np.linalg.norm(hip)), 0.03]),
                                  g.MeshLambertMaterial(color=0x555555))
     root["seat_tube"].set_transform(_translation(hip / 2) @ tf.rotation_matrix(math.atan2(-hip[0], hip[1]), [0, 0, 1]))
-    for name in _marker_names():
+    for name in MARKERS:
         root["joints"][name].set_object(g.Sphere(0.018), g.MeshLambertMaterial(color=0xffffff))
-    for joint in _moment_joints():
+    for joint in JOINTS:
         for sense, colour in (("extensor", EXTENSOR), ("flexor", FLEXOR)):
             if joint == "crank" and sense == "flexor":
                 continue
@@ -131,14 +132,6 @@ def _view_centre(config) -> np.ndarray:
     return np.array([-config.bike.hip_setback / 2 - 0.05, 0.5 * (top + GROUND_HEIGHT), 0.0])
 
 
-def _marker_names():
-    return ["crank", "hip_R", "knee_R", "ankle_R", "spindle_R", "knee_L", "ankle_L", "spindle_L"]
-
-
-def _moment_joints():
-    return ["crank", "hip_R", "knee_R", "ankle_R", "hip_L", "knee_L", "ankle_L"]
-
-
 def _disc(frame, point, radius_extensor, radius_flexor):
     tilt = _translation(point) @ Y_TO_Z
     for sense, radius in (("extensor", radius_extensor), ("flexor", radius_flexor)):
@@ -162,9 +155,9 @@ def cycle_animation(vis, config: pedaling.Config, result: pedaling.Result, posed
         with animation.at_frame(root, k) as frame:
             for obj, placement in zip(posed.geom.geometryObjects, posed.gdata.oMg):
                 frame["segments"][obj.name].set_transform(placement.homogeneous @ Y_TO_Z)
-            for name in _marker_names():
+            for name in MARKERS:
                 frame["joints"][name].set_transform(_translation(posed.point(name)))
-            for joint in _moment_joints():
+            for joint in JOINTS:
                 point = posed.point(joint)
                 if joint == "crank":
                     _disc(frame["moments"][joint], point + [0, 0, 0.05],

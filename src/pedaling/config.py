@@ -31,8 +31,8 @@ SEGMENTS = ("thigh", "shank", "foot")
 SIDES = ("right", "left")
 _SEGMENT_KEYS = ("length", "mass", "com", "inertia")
 _BIKE_REQUIRED = ("crank_length", "hip_height", "hip_setback")
-_BIKE_OPTIONAL = {"crank_inertia": 0.0, "crank_mass": 0.0}
-_MOTION_DEFAULTS = {"cadence_rpm": 60.0, "step_deg": 1.0, "foot_angle": PAPER_FOOT_ANGLE}
+_BIKE_OPTIONAL = ("crank_inertia", "crank_mass")  # default: the Bike dataclass's
+_MOTION_KEYS = ("cadence_rpm", "step_deg", "foot_angle")  # default: the Motion dataclass's
 _TOP_TABLES = ("bike", *SEGMENTS, *SIDES, "motion", "pedal_forces", "environment", "trial")
 
 
@@ -143,19 +143,18 @@ def config_from_dict(raw: dict, source: Path | None = None) -> Config:
     check_keys(raw, _TOP_TABLES, where, "")
     bike_raw = subtable(raw, "bike", where, required=True)
     check_keys(bike_raw, (*_BIKE_REQUIRED, *_BIKE_OPTIONAL), where, "[bike] ")
-    bike = Bike(
-        **{k: number(bike_raw, k, where, "bike") for k in _BIKE_REQUIRED},
-        **{k: number(bike_raw, k, where, "bike", v) for k, v in _BIKE_OPTIONAL.items()},
-    )
+    bike = Bike(**{k: number(bike_raw, k, where, "bike") for k in _BIKE_REQUIRED})
+    bike = replace(bike, **{k: number(bike_raw, k, where, "bike", getattr(bike, k)) for k in _BIKE_OPTIONAL})
     check_bike(bike, where)
     legs = {side: _leg(raw, side, where) for side in SIDES}
 
     motion_raw = subtable(raw, "motion", where)
-    check_keys(motion_raw, tuple(_MOTION_DEFAULTS), where, "[motion] ")
+    check_keys(motion_raw, _MOTION_KEYS, where, "[motion] ")
+    default = Motion()
     motion = Motion(
-        cadence_rpm=number(motion_raw, "cadence_rpm", where, "motion", _MOTION_DEFAULTS["cadence_rpm"]),
-        step_deg=number(motion_raw, "step_deg", where, "motion", _MOTION_DEFAULTS["step_deg"]),
-        foot_angle=triple(motion_raw, "foot_angle", where, PAPER_FOOT_ANGLE),
+        cadence_rpm=number(motion_raw, "cadence_rpm", where, "motion", default.cadence_rpm),
+        step_deg=number(motion_raw, "step_deg", where, "motion", default.step_deg),
+        foot_angle=triple(motion_raw, "foot_angle", where, default.foot_angle),
     )
     check_motion(motion, where)
 
@@ -173,7 +172,7 @@ def config_from_dict(raw: dict, source: Path | None = None) -> Config:
 
     env_raw = subtable(raw, "environment", where)
     check_keys(env_raw, ("gravity",), where, "[environment] ")
-    gravity = number(env_raw, "gravity", where, "environment", 9.81)
+    gravity = number(env_raw, "gravity", where, "environment", Config.gravity)
     if not 0.0 <= gravity < 100.0:
         raise ConfigError(f"{where}: [environment] gravity = {gravity}: expected 0 to 100 m/s²")
     return Config(bike, legs["right"], legs["left"], motion, forces_file, gravity, source,
@@ -183,7 +182,7 @@ def config_from_dict(raw: dict, source: Path | None = None) -> Config:
 def _trial(raw: dict, where: str) -> TrialSettings:
     table = subtable(raw, "trial", where)
     check_keys(table, ("cutoff_hz", "filter_forces", "pedal_offset_deg", "columns"), where, "[trial] ")
-    cutoff = number(table, "cutoff_hz", where, "trial", 10.0)
+    cutoff = number(table, "cutoff_hz", where, "trial", TrialSettings.cutoff_hz)
     if not cutoff > 0:
         raise ConfigError(f"{where}: [trial] cutoff_hz = {cutoff}: must be > 0")
     filter_forces = table.get("filter_forces", True)

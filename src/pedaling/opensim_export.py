@@ -97,8 +97,8 @@ def _mot(name: str, header: list[str], rows: np.ndarray, degrees: bool) -> str:
 
 
 def padded_cycle(result: Result):
-    """Frame times [s], joint coordinates (rad, by name) and pedal forces over the cycle and PAD
-    frames beyond each end, continued periodically (the crank keeps turning)."""
+    """The cycle and PAD frames beyond each end, continued periodically: frame times [s], the
+    grid row each frame repeats, and the whole turns the crank has made by then."""
     n = len(result) - 1  # the last grid row repeats the first
     if result["dq1"][0] <= 0:
         raise PedalingError("export-opensim needs a moving cycle (cadence > 0)")

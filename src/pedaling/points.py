@@ -29,11 +29,6 @@ def unit(phi: np.ndarray) -> np.ndarray:
     return np.stack((np.sin(phi), np.cos(phi)), axis=-1)
 
 
-def unit_prime(phi: np.ndarray) -> np.ndarray:
-    """de/dφ = (cos φ, −sin φ), shape (..., 2)."""
-    return np.stack((np.cos(phi), -np.sin(phi)), axis=-1)
-
-
 class SegmentTerms:
     """The unit vectors of every body, computed once: e(φ), e'(φ), and the rate products that
     a term l·e(φ_b) adds to a point's velocity (l e' φ̇) and acceleration (l (e' φ̈ − e φ̇²))."""

@@ -19,10 +19,10 @@ import pinocchio as pin
 
 from .model import JOINTS, PedalingModel
 
-# The parent body of each joint's sliders, as an absolute angle column (0 = ground).
-PARENT_ANGLE = {"crank": None, "hip_R": None, "knee_R": "theta5", "ankle_R": "theta4",
-                "hip_L": None, "knee_L": "theta7", "ankle_L": "theta6"}
-ANGLE_COLUMN = {"theta4": 3, "theta5": 4, "theta6": 5, "theta7": 6}
+# The parent body of each joint's sliders, as its column in (q1, q2, q3, theta4..theta7);
+# None for the ground.
+PARENT_ANGLE = {"crank": None, "hip_R": None, "knee_R": 4, "ankle_R": 3,  # theta5, theta4
+                "hip_L": None, "knee_L": 6, "ankle_L": 5}  # theta7, theta6
 THREADS = max(1, min(2, os.cpu_count() or 1))
 
 
@@ -73,7 +73,7 @@ def moments_and_reactions(rnea: ReactionRNEA, Q, V, A, Jc, q1, angles, pedal_for
         moments[name] = tau_all[:, aug] - JcT_lambda[:, plain]
         local = tau_all[:, rnea.slider_v[name]]
         parent = PARENT_ANGLE[name]
-        psi = np.zeros(len(q1)) if parent is None else -angles[:, ANGLE_COLUMN[parent]]
+        psi = np.zeros(len(q1)) if parent is None else -angles[:, parent]
         cp, sp = np.cos(psi), np.sin(psi)
         world = np.column_stack((cp * local[:, 0] - sp * local[:, 1], sp * local[:, 0] + cp * local[:, 1]))
         if name == "crank":

@@ -42,9 +42,6 @@ class PedalingModel:
         """S v = q̇_in (3 × nv)."""
         return self.S_absolute[:3]
 
-    def idx_q(self, name: str) -> int:
-        return self.model.joints[self.joint_id[name]].idx_q
-
     def idx_v(self, name: str) -> int:
         return self.model.joints[self.joint_id[name]].idx_v
 
