@@ -126,8 +126,8 @@ def test_park_trial_leg_joint_work_equals_crank_work_within_half_a_percent(drift
         powers = joint_powers(s)
         legs = sum(p for j, p in powers.items() if j != "crank")
         crank = s["M_crank"] * s["dq1"]
-        # the issue asks for 0.5 %; the remaining gap is the change in energy between the first
-        # and last top dead centre of the drifting cadence (measured 0.009 %)
+        # the issue asks for 0.5 %; the gap left is the change in kinetic energy between the first
+        # and last top dead centre (the cadence drifts) plus quadrature (measured 0.009 %)
         assert _work(s, legs) == pytest.approx(_work(s, crank), rel=1e-3)
         assert trial.cycles.cadence_rpm.max() - trial.cycles.cadence_rpm.min() > 0.5  # it drifted
 
