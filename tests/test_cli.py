@@ -120,3 +120,4 @@ def test_bad_input_in_a_real_process_prints_no_traceback(tmp_path):
 def test_output_into_a_missing_folder_is_an_error_not_a_traceback(tmp_path, capsys):
     code = main(["solve", "--solver", "reference", "--out", str(tmp_path / "no" / "r.csv")])
     assert code == 2 and "does not exist" in capsys.readouterr().err
+

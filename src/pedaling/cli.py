@@ -6,6 +6,7 @@ User mistakes (a PedalingError) print ``error: <message>`` on stderr and exit 2,
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -95,8 +96,6 @@ def cmd_urdf(args) -> int:
 
 
 def cmd_view(args) -> int:
-    import os
-
     config = _config(args)
     result = solve(config, args.solver, forces=args.forces)
     if args.html:
@@ -286,6 +285,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader left (`pedaling solve | head`): not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
