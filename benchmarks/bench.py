@@ -110,8 +110,8 @@ def main(argv=None) -> None:
     print(f"case: {args.config or 'embedded default'}, {len(motion)} frames, median of {args.repeat}")
 
     solver = Solver(config)
-    Q, V, A, _ = solver.kinematics.solve(solver.closed_form_guess(motion), motion.q, motion.dq,
-                                         motion.ddq, motion.crank_angle_deg)
+    Q, V, A, _, _ = solver.kinematics.solve(solver.closed_form_guess(motion), motion.q, motion.dq,
+                                            motion.ddq, motion.crank_angle_deg)
     floor, floor_iqr = timed(floor_loop(solver, Q, V, A), args.repeat)
     pin_med, pin_iqr = timed(lambda: solver.solve(motion, forces), args.repeat)
     build_med, _ = timed(lambda: Solver(config).solve(motion, forces), args.repeat)

@@ -10,7 +10,8 @@ import pytest
 
 import pedaling
 from pedaling.config import config_from_dict
-from pedaling.pinocchio_solver import build
+from pedaling.motion import constant_cadence
+from pedaling.pinocchio_solver import Solver, build
 from pedaling.pinocchio_solver.kinematics import LoopKinematics
 from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute
 from pedaling.pinocchio_solver.urdf import urdf_text
@@ -76,6 +77,46 @@ def test_constraint_jacobian_matches_central_differences_of_the_residual(default
             fd[:, i] = (kin.constraint_rows(pin.integrate(pm.model, q, dv))[0]
                         - kin.constraint_rows(pin.integrate(pm.model, q, -dv))[0]) / (2 * h)
         np.testing.assert_allclose(Jc, fd, rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("raw", random_riders(77, 3), ids=lambda r: f"{r['motion']['cadence_rpm']:.0f}rpm")
+def test_accelerometer_drift_equals_the_constraint_acceleration_error_at_zero_acceleration(raw):
+    """The drift J̇c v from RNEA on the accelerometer model against Pinocchio's own constraint
+    acceleration error after forwardKinematics(q, v, 0), frame by frame, at the solver's closed
+    states and loop velocities (Jc v = 0, where the error is J̇c v)."""
+    config = config_from_dict(raw)
+    solver = Solver(config)
+    motion = constant_cadence(config).with_reduced_crank()
+    Q, V, _, _, angles = solver.kinematics.solve(solver.closed_form_guess(motion), motion.q, motion.dq,
+                                                 motion.ddq, motion.crank_angle_deg)
+    pm = solver.pm
+    model, data = pm.model, pm.model.createData()
+    cdatas = [c.createData() for c in pm.constraints]
+    expected = np.empty((len(Q), 4))
+    for k in range(len(Q)):
+        pin.forwardKinematics(model, data, Q[k], V[k], np.zeros(model.nv))
+        for loop, (c, cd) in enumerate(zip(pm.constraints, cdatas)):
+            c.calc(model, data, cd)
+            expected[k, 2 * loop:2 * loop + 2] = cd.constraint_acceleration_error[:2]
+    drift = solver.kinematics.drift(Q, V, angles)
+    if raw["motion"]["cadence_rpm"] > 0:
+        assert np.abs(expected).max() > 0.1  # [m/s²]
+    np.testing.assert_allclose(drift, expected, rtol=0, atol=1e-11)
+
+
+def test_a_perturbed_starting_frame_is_found_and_closed_by_newton_raphson(default_config):
+    """Each frame's own residual decides: a start off the loops in the middle of the cycle is
+    closed to the same state as from the exact closed form."""
+    solver = Solver(default_config)
+    motion = constant_cadence(default_config)
+    guess = solver.closed_form_guess(motion)
+    args = (motion.q, motion.dq, motion.ddq, motion.crank_angle_deg)
+    exact = solver.kinematics.solve(guess, *args)
+    hip = solver.pm.model.joints[solver.pm.joint_id["hip_R"]].idx_q
+    guess[100, hip] += 0.05  # [rad]
+    repaired = solver.kinematics.solve(guess, *args)
+    for a, b in zip(exact, repaired):
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
 
 
 def test_model_has_nq_8_nv_7_and_joint_ids_found_by_name(default_config):

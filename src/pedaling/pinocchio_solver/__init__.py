@@ -36,11 +36,11 @@ class Solver:
     def solve(self, motion: Motion, pedal_forces: np.ndarray) -> Result:
         geometric = motion.with_reduced_crank()
         q_in, angles_deg = geometric.q, motion.crank_angle_deg
-        Q, V, A, Jc = self.kinematics.solve(self.closed_form_guess(geometric), q_in, motion.dq,
-                                            motion.ddq, angles_deg)
+        Q, V, A, Jc, angles = self.kinematics.solve(self.closed_form_guess(geometric), q_in, motion.dq,
+                                                    motion.ddq, angles_deg)
         n = len(motion)
         phi, dphi, ddphi = (np.zeros((n, 8)) for _ in range(3))
-        phi[:, 1:] = self.kinematics.absolute_angles(Q)
+        phi[:, 1:] = angles
         q1 = q_in[:, 0] + (phi[:, 1] - q_in[:, 0] + np.pi) % (2 * np.pi) - np.pi  # in [0, 2π)
         dphi[:, 1:] = V @ self.pm.S_absolute.T
         ddphi[:, 1:] = A @ self.pm.S_absolute.T

@@ -4,20 +4,23 @@ Given the inputs q_in = (q1, q2, q3) (absolute, CONVENTIONS), the joint configur
 solves c(q) = 0 (both pedal loops, the in-plane rows of each point-anchor constraint) and
 s(q) = q_in (the absolute crank and foot angles, linear in the joint rotations, S = ∂s/∂v).
 Newton-Raphson steps dv = −[Jc; S]⁻¹ [c; s − q_in] are taken with pin.integrate. Then
-[Jc; S] v = [0; q̇_in] and [Jc; S] a = [−drift; q̈_in], the drift J̇c v being Pinocchio's
-constraint acceleration error at a = 0. Frames are looped over only for Pinocchio's calls;
-the 7×7 solves are batched over all frames.
+[Jc; S] v = [0; q̇_in] and [Jc; S] a = [−drift; q̈_in], the drift J̇c v being the constraint
+acceleration error at a = 0: the spindle's classical acceleration less the crank pin's, in the
+crank's frame, measured by RNEA on the accelerometer model (augmented.py) for all frames at once.
+Frames are looped over only for the constraint Jacobians; the 7×7 solves are batched.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from ..errors import ConvergenceError
-from .model import IN_PLANE_ROWS, PedalingModel, absolute_from_joint_angles
+from .augmented import BatchRNEA
+from .model import IN_PLANE_ROWS, LOOP_POINTS, PedalingModel, absolute_from_joint_angles
 
 TOLERANCE = 1e-13  # [m] and [rad]: largest loop residual and input-angle error accepted
 MAX_ITERATIONS = 30
@@ -27,6 +30,17 @@ def _wrap_pi(x):
     return (x + math.pi) % (2 * math.pi) - math.pi
 
 
+class LoopState(NamedTuple):
+    """Closed configurations Q (N, nq), velocities V and accelerations A (N, nv), the loops'
+    in-plane Jacobians Jc (N, 4, nv) and the absolute angles (N, 7) [rad] (not wrapped)."""
+
+    Q: np.ndarray
+    V: np.ndarray
+    A: np.ndarray
+    Jc: np.ndarray
+    angles: np.ndarray
+
+
 class LoopKinematics:
     """Pinocchio data and constraint data for one model, reused frame after frame."""
 
@@ -34,9 +48,18 @@ class LoopKinematics:
         self.pm = pm
         self.model = pm.model
         self.data = pm.model.createData()
-        self.cdata = [c.createData() for c in pm.constraints]
-        self.zero_a = np.zeros(pm.model.nv)
-        self.loops = (self.model, self.data, *pm.constraints, *self.cdata)
+        # Both loops in one vector, for one getConstraintsJacobian call per frame; the typed
+        # views of their datas hold the position errors.
+        self.constraints, self.cdata = pin.StdVec_ConstraintModel(), pin.StdVec_ConstraintData()
+        for c in pm.constraints:
+            self.constraints.append(pin.ConstraintModel(c))
+            self.cdata.append(self.constraints[-1].createData())
+        self.loops = (self.model, self.data, *self.constraints, *self.cdata,
+                      *(d.extract() for d in self.cdata))
+        self.accelerometers = BatchRNEA(pm.model, pm.accelerometer_model)
+        # per loop: the x, y columns of its crank pin's and its spindle's accelerometers
+        self.accelerometer_v = [[self.accelerometers.idx_v(f"{point}_a", rows=2) for point in points]
+                                for points in LOOP_POINTS.values()]
 
     def absolute_angles(self, q: np.ndarray) -> np.ndarray:
         """(..., 7): q1, q2, q3, theta4..theta7 [rad] of configuration(s) q (not wrapped)."""
@@ -44,19 +67,20 @@ class LoopKinematics:
 
     def loop_rows(self, q: np.ndarray, error: np.ndarray, jacobian: np.ndarray) -> None:
         """Both loops at q: their 3-D residuals into `error` (2, 3) [m] and Jacobians into
-        `jacobian` (2, 3, nv). The z rows are identically zero in this planar model."""
-        model, data, c0, c1, d0, d1 = self.loops  # the solver's hot path: no lookups
+        `jacobian` (2 × 3, nv). The z rows are identically zero in this planar model. (Copied
+        out: the constraint datas' arrays are views, overwritten at the next frame.)"""
+        model, data, c0, c1, d0, d1, e0, e1 = self.loops  # the solver's hot path: no lookups
         pin.computeJointJacobians(model, data, q)  # also places the joints (forward kinematics)
         c0.calc(model, data, d0)
         c1.calc(model, data, d1)
-        error[0], error[1] = d0.constraint_position_error, d1.constraint_position_error
-        jacobian[0], jacobian[1] = c0.jacobian(model, data, d0), c1.jacobian(model, data, d1)
+        jacobian[:] = pin.getConstraintsJacobian(model, data, self.constraints, self.cdata)
+        error[0], error[1] = e0.constraint_position_error, e1.constraint_position_error
 
     def constraint_rows(self, q: np.ndarray):
         """In-plane residual c(q) (4,) [m] and Jacobian Jc (4, nv) of both loops, stacked."""
-        error, jacobian = np.empty((2, 3)), np.empty((2, 3, self.model.nv))
+        error, jacobian = np.empty((2, 3)), np.empty((6, self.model.nv))
         self.loop_rows(q, error, jacobian)
-        return error[:, :IN_PLANE_ROWS].reshape(4), jacobian[:, :IN_PLANE_ROWS].reshape(4, -1)
+        return error[:, :IN_PLANE_ROWS].reshape(4), _in_plane(jacobian)
 
     def _residual(self, c, q, q_in):
         return np.concatenate((c, _wrap_pi(self.absolute_angles(q)[:3] - q_in)))
@@ -74,32 +98,46 @@ class LoopKinematics:
             f" (residual {np.abs(residual).max():.3g} after {MAX_ITERATIONS} iterations)"
         )
 
-    def solve(self, Q, q_in, dq_in, ddq_in, angles_deg):
+    def drift(self, Q, V, angles):
+        """J̇c v (N, 4) [m/s²] at loop velocities V (Jc v = 0): per loop, the spindle's classical
+        acceleration at a = 0 less its crank pin's, in the crank's frame. The accelerometers
+        give each point's in the axes of its own body; the foot's turn seen from the crank is
+        R(q1 − q_foot)."""
+        measured = self.accelerometers(Q, V)
+        out = np.empty((len(Q), 4))
+        for loop, ((pin_v, spindle_v), foot) in enumerate(zip(self.accelerometer_v, (1, 2))):
+            psi = angles[:, 0] - angles[:, foot]
+            c, s = np.cos(psi), np.sin(psi)
+            (px, py), (sx, sy) = measured[:, pin_v].T, measured[:, spindle_v].T
+            out[:, 2 * loop], out[:, 2 * loop + 1] = c * sx - s * sy - px, s * sx + c * sy - py
+        return out
+
+    def solve(self, Q, q_in, dq_in, ddq_in, angles_deg) -> LoopState:
         """Close every frame from the starting configurations `Q` (N, nq), then velocities and
-        accelerations. Returns Q, V, A ((N, nq), (N, nv), (N, nv)) and Jc (N, 4, nv)."""
-        model, data, c0, c1, d0, d1 = self.loops
-        n, nv = len(Q), model.nv
+        accelerations."""
+        n = len(Q)
         Q = np.array(Q)
-        # Pass 1: residuals and Jacobians of both loops at every frame; Newton-Raphson where the
+        # Residuals and Jacobians of both loops at every frame; Newton-Raphson where the
         # starting configuration does not already close the loops.
-        error, jacobian = np.empty((n, 2, 3)), np.empty((n, 2, 3, nv))
+        error, jacobian = np.empty((n, 2, 3)), np.empty((n, 6, self.model.nv))
         rows = self.loop_rows
         for q, e, J in zip(Q, error, jacobian):
             rows(q, e, J)
-        inputs = _wrap_pi(self.absolute_angles(Q)[:, :3] - q_in)
+        angles = self.absolute_angles(Q)
+        inputs = _wrap_pi(angles[:, :3] - q_in)
         for k in np.flatnonzero(np.maximum(np.abs(error).max((1, 2)), np.abs(inputs).max(1)) >= TOLERANCE):
             Q[k] = self.close(Q[k], q_in[k], where=f" at crank angle {angles_deg[k]:g}°")
             self.loop_rows(Q[k], error[k], jacobian[k])
-        Jc = jacobian[:, :, :IN_PLANE_ROWS].reshape(n, 4, nv)
-        system = np.concatenate((Jc, np.broadcast_to(self.pm.S, (n, 3, nv))), axis=1)  # [Jc; S]
+            angles[k] = self.absolute_angles(Q[k])
+        Jc = _in_plane(jacobian)
+        system = np.concatenate((Jc, np.broadcast_to(self.pm.S, (n, 3, self.model.nv))), axis=1)  # [Jc; S]
         V = np.linalg.solve(system, np.concatenate((np.zeros((n, 4)), dq_in), axis=1)[..., None])[..., 0]
-        # Pass 2: the drift J̇c v, the constraint acceleration error at a = 0.
-        drift = np.empty((n, 2, 3))
-        for q, v, b in zip(Q, V, drift):
-            pin.forwardKinematics(model, data, q, v, self.zero_a)
-            c0.calc(model, data, d0)
-            c1.calc(model, data, d1)
-            b[0], b[1] = d0.constraint_acceleration_error, d1.constraint_acceleration_error
-        drift = drift[:, :, :IN_PLANE_ROWS].reshape(n, 4)
-        A = np.linalg.solve(system, np.concatenate((-drift, ddq_in), axis=1)[..., None])[..., 0]
-        return Q, V, A, Jc
+        rhs = np.concatenate((-self.drift(Q, V, angles), ddq_in), axis=1)
+        A = np.linalg.solve(system, rhs[..., None])[..., 0]
+        return LoopState(Q, V, A, Jc, angles)
+
+
+def _in_plane(jacobian: np.ndarray) -> np.ndarray:
+    """(..., 4, nv): the x, y rows of each loop from (..., 2 × 3, nv)."""
+    shape = jacobian.shape
+    return jacobian.reshape(*shape[:-2], 2, 3, shape[-1])[..., :IN_PLANE_ROWS, :].reshape(*shape[:-2], 4, shape[-1])

@@ -1,8 +1,9 @@
 """The Pinocchio models of the linkage.
 
 `model`: the tree from the URDF, gravity in the plane, and the two pedal loops as point-anchor
-constraints (each spindle pinned to its crank pin). `reaction_model`: the same tree with two
-massless sliders before every joint (urdf.py), for the reaction forces in dynamics.py.
+constraints (each spindle pinned to its crank pin). Built from it (augmented.py): the
+`reaction_model` for the joint reactions (dynamics.py) and the `accelerometer_model` at the
+crank pins and spindles for the loops' acceleration drift (kinematics.py).
 Ids are looked up by name, never by position; q and v indices come from each joint's idx_q and
 idx_v (the crank is a continuous joint: nq = 2, nv = 1).
 """
@@ -15,10 +16,12 @@ import numpy as np
 import pinocchio as pin
 
 from ..config import Config
+from .augmented import accelerometer_model, reaction_model
 from .urdf import urdf_text
 
 JOINTS = ("crank", "hip_R", "knee_R", "ankle_R", "hip_L", "knee_L", "ankle_L")
 LEGS = {"R": ("hip_R", "knee_R", "ankle_R"), "L": ("hip_L", "knee_L", "ankle_L")}
+LOOP_POINTS = {"R": ("pin_R", "spindle_R"), "L": ("pin_L", "spindle_L")}  # (joint1, joint2) frames
 IN_PLANE_ROWS = 2  # rows x, y of a point constraint; z is identically zero in this model
 # Absolute angles (q1, q2, q3, theta4..theta7) are minus sums of joint rotations from the ground.
 ABSOLUTE_SUMS = (["crank"], list(LEGS["R"]), list(LEGS["L"]), ["hip_R", "knee_R"], ["hip_R"],
@@ -29,13 +32,14 @@ ABSOLUTE_SUMS = (["crank"], list(LEGS["R"]), list(LEGS["L"]), ["hip_R", "knee_R"
 class PedalingModel:
     """`model` with gravity (0, −g, 0), `constraints` (right, left pedal loops), joint ids
     `joint_id[name]`, `S_absolute` (7 × nv): v → (q̇1, q̇2, q̇3, θ̇4..θ̇7), and the
-    `reaction_model` with its sliders."""
+    `reaction_model` and `accelerometer_model` built from it."""
 
     model: pin.Model
     constraints: list
     joint_id: dict
     S_absolute: np.ndarray
     reaction_model: pin.Model
+    accelerometer_model: pin.Model
 
     @property
     def S(self) -> np.ndarray:
@@ -89,9 +93,9 @@ def build(config: Config) -> PedalingModel:
     model = _with_gravity(pin.buildModelFromXML(urdf_text(config)), config.gravity)
     joint_id = {name: model.getJointId(name) for name in JOINTS}
     constraints = []
-    for s in ("R", "L"):
-        pin_frame = model.frames[model.getFrameId(f"pin_{s}")]
-        spindle = model.frames[model.getFrameId(f"spindle_{s}")]
+    for s, (pin_name, spindle_name) in LOOP_POINTS.items():
+        pin_frame = model.frames[model.getFrameId(pin_name)]
+        spindle = model.frames[model.getFrameId(spindle_name)]
         assert pin_frame.parentJoint == joint_id["crank"] and spindle.parentJoint == joint_id[f"ankle_{s}"]
         # joint1 = crank at its pin, joint2 = foot at its spindle: the residual is the spindle
         # seen from the pin in the crank's frame, λ acts on the foot in the crank's frame.
@@ -103,5 +107,5 @@ def build(config: Config) -> PedalingModel:
     for row, names in enumerate(ABSOLUTE_SUMS):
         for name in names:
             S_absolute[row, model.joints[joint_id[name]].idx_v] = -1.0
-    reaction_model = _with_gravity(pin.buildModelFromXML(urdf_text(config, sliders=True)), config.gravity)
-    return PedalingModel(model, constraints, joint_id, S_absolute, reaction_model)
+    accelerometers = accelerometer_model(model, [name for points in LOOP_POINTS.values() for name in points])
+    return PedalingModel(model, constraints, joint_id, S_absolute, reaction_model(model), accelerometers)

@@ -39,21 +39,11 @@ def _rod_visual(length: float, radius: float, z: float, material: str) -> str:
             f'<material name="{material}"/></visual>\n')
 
 
-def _joint(name: str, parent: str, child: str, xyz, kind="revolute", sliders=False) -> str:
-    """A joint about z at `xyz` in the parent's frame; with `sliders`, preceded by two massless
-    prismatic joints along the parent's x and y (`<name>_x`, `<name>_y`), whose generalized
-    forces are the joint's reaction force (see dynamics.py)."""
-    text = ""
-    if sliders:
-        for axis, vec in (("x", "1 0 0"), ("y", "0 1 0")):
-            link = f"{name}_slider_{axis}"
-            text += (f'  <link name="{link}"/>\n  <joint name="{name}_{axis}" type="prismatic">'
-                     f'<parent link="{parent}"/><child link="{link}"/><origin xyz="{_f(xyz[0])} {_f(xyz[1])} 0"/>'
-                     f'<axis xyz="{vec}"/><limit lower="-1" upper="1" effort="1e6" velocity="1e3"/></joint>\n')
-            parent, xyz = link, (0.0, 0.0)
+def _joint(name: str, parent: str, child: str, xyz, kind="revolute") -> str:
+    """A joint about z at `xyz` in the parent's frame."""
     limit = '<limit lower="-6.283185307179586" upper="6.283185307179586" effort="1e6" velocity="1e3"/>' if kind == "revolute" else ""
-    return text + (f'  <joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
-                   f'<origin xyz="{_f(xyz[0])} {_f(xyz[1])} 0"/><axis xyz="0 0 1"/>{limit}</joint>\n')
+    return (f'  <joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="{_f(xyz[0])} {_f(xyz[1])} 0"/><axis xyz="0 0 1"/>{limit}</joint>\n')
 
 
 def _marker(name: str, parent: str, y: float) -> str:
@@ -61,9 +51,8 @@ def _marker(name: str, parent: str, y: float) -> str:
             f'<child link="{name}"/><origin xyz="0 {_f(y)} 0"/></joint>\n')
 
 
-def urdf_text(config: Config, sliders: bool = False) -> str:
-    """The URDF of the config's rider and bike (SI units, x forward, y up, z lateral).
-    `sliders` adds the reaction-force sliders before every joint (for dynamics.py only)."""
+def urdf_text(config: Config) -> str:
+    """The URDF of the config's rider and bike (SI units, x forward, y up, z lateral)."""
     bike = config.bike
     half = bike.crank_length
     parts = [
@@ -80,7 +69,7 @@ def urdf_text(config: Config, sliders: bool = False) -> str:
         f'    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="{_f(0.6 * half)}" length="0.01"/></geometry><material name="crank"/></visual>\n',
         _rod_visual(half, 0.012, 0.02, "crank"),
         '  </link>\n',
-        _joint("crank", "ground", "crank", (0.0, 0.0), kind="continuous", sliders=sliders),
+        _joint("crank", "ground", "crank", (0.0, 0.0), kind="continuous"),
         _marker("pin_R", "crank", half),
         _marker("pin_L", "crank", -half),
     ]
@@ -96,7 +85,7 @@ def urdf_text(config: Config, sliders: bool = False) -> str:
             parent_link = parent if parent == "ground" else f"{parent}_{s}"
             parts += [f'  <link name="{child}_{s}">\n', _inertial(seg.mass, seg.com, seg.inertia),
                       _rod_visual(seg.length, RADIUS[child], z, side), "  </link>\n",
-                      _joint(f"{joint}_{s}", parent_link, f"{child}_{s}", xyz, sliders=sliders)]
+                      _joint(f"{joint}_{s}", parent_link, f"{child}_{s}", xyz)]
         parts.append(_marker(f"spindle_{s}", f"foot_{s}", leg.foot.length))
     parts.append("</robot>\n")
     return "".join(parts)
