@@ -80,17 +80,23 @@ def long_trial(path: Path, seconds: float, rate: float = 1000.0) -> int:
     return t.size
 
 
-def child_trial(config, path, solver) -> None:
-    import resource
+def high_water_mib() -> float:
+    """This process's peak resident memory [MiB] (VmHWM: unlike ru_maxrss, not carried over
+    from the parent across exec)."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    raise RuntimeError("no VmHWM in /proc/self/status")
 
+
+def child_trial(config, path, solver) -> None:
     from pedaling.solve import solve_trial
 
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    before = high_water_mib()
     start = time.perf_counter()
     solve_trial(config, path, solver)
     elapsed = time.perf_counter() - start
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before  # [KiB] on Linux
-    print(elapsed, peak / 1024)
+    print(elapsed, high_water_mib() - before)
 
 
 def main(argv=None) -> None:

@@ -67,13 +67,17 @@ def cycle_table(samples: Result, step_deg: float = 1.0) -> CycleTable:
     targets = (2 * math.pi * turns[:, None] + grid).ravel()
     index, weights = lagrange_weights(q1, targets)
     shape = (turns.size, grid.size)
-    resampled = {c: np.einsum("mj,mj->m", samples[c][index], weights).reshape(shape)
-                 for c in samples.names if c != "crank_angle_deg"}
-    t_start, t_end = resampled["time_s"][:, 0].copy(), resampled["time_s"][:, -1].copy()
-    resampled["time_s"] -= t_start[:, None]  # time since each cycle's top dead centre
-    resampled["q1"] -= 2 * math.pi * turns[:, None]  # q1 from 0 to 2π in every cycle
     ddof = 1 if turns.size > 1 else 0
     degrees = crank_grid(step_deg)
-    mean = {"crank_angle_deg": degrees, **{c: v.mean(axis=0) for c, v in resampled.items()}}
-    sd = {"crank_angle_deg": np.zeros_like(degrees), **{c: v.std(axis=0, ddof=ddof) for c, v in resampled.items()}}
+    mean, sd = {"crank_angle_deg": degrees}, {"crank_angle_deg": np.zeros_like(degrees)}
+    for c in samples.names:  # one column at a time: the working memory is one (cycles, grid) array
+        if c == "crank_angle_deg":
+            continue
+        resampled = np.einsum("mj,mj->m", samples[c][index], weights).reshape(shape)
+        if c == "time_s":  # time since each cycle's top dead centre
+            t_start, t_end = resampled[:, 0].copy(), resampled[:, -1].copy()
+            resampled -= t_start[:, None]
+        elif c == "q1":  # q1 from 0 to 2π in every cycle
+            resampled -= 2 * math.pi * turns[:, None]
+        mean[c], sd[c] = resampled.mean(axis=0), resampled.std(axis=0, ddof=ddof)
     return CycleTable(degrees, mean, sd, int(turns.size), 60.0 / (t_end - t_start))

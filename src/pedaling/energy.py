@@ -7,13 +7,15 @@ import numpy as np
 
 from .linkage import CRANK, LEG_BODIES, Linkage
 from .points import SegmentTerms, leg_points
-from .result import JOINT_BODIES, JOINT_NAMES, Result
+from .result import ANGLE_NAMES, JOINT_BODIES, JOINT_NAMES, Result
 
 
 def joint_powers(result: Result) -> dict[str, np.ndarray]:
     """P_j = M_j (ω_distal − ω_proximal) [W] per joint, with ω = −φ̇ (clockwise angles)."""
-    omega = -result.angles("d")
-    return {j: result[f"M_{j}"] * (omega[:, JOINT_BODIES[j][1]] - omega[:, JOINT_BODIES[j][0]])
+    def omega(body):  # the ground (body 0) is still
+        return -result["d" + ANGLE_NAMES[body - 1]] if body else 0.0
+
+    return {j: result[f"M_{j}"] * (omega(JOINT_BODIES[j][1]) - omega(JOINT_BODIES[j][0]))
             for j in JOINT_NAMES}
 
 

@@ -18,7 +18,8 @@ from .trial import read_trial, trial_motion
 
 SOLVERS = ("pinocchio", "reference")
 DEFAULT_SOLVER = "pinocchio"
-CHUNK_FRAMES = 20_000  # frames solved at once in a trial: bounds the working memory
+CHUNK_FRAMES = 5_000  # frames solved at once in a trial: bounds the working memory and keeps
+# the temporaries in cache (measured: 370k and 140k frames/s at 5,000 against 330k and 100k at 20,000)
 
 
 def pedal_forces_for(config: Config, motion: Motion, forces=None) -> np.ndarray:

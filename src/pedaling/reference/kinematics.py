@@ -153,6 +153,6 @@ def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
     dtheta = (K @ dq[..., None])[..., 0]  # eq. 11
     L = L_matrices(lk, q, theta, J_inv, K)
     # eq. 13: θ̈ = Σ_i q̇_i L_i q̇ + K q̈
-    quadratic = np.einsum("ni,nijk,nk->nj", dq, L, dq)
+    quadratic = np.einsum("nij,ni->nj", np.einsum("nijk,nk->nij", L, dq), dq)  # (L_i q̇) then Σ_i q̇_i
     ddtheta = quadratic + (K @ ddq[..., None])[..., 0]
     return theta, dtheta, ddtheta
