@@ -15,7 +15,6 @@ import numpy as np
 
 from .errors import GeometryError
 from .linkage import CRANK, CRANK_SIGN, LEG_BODIES, Linkage
-from .points import unit
 
 TWO_PI = 2.0 * math.pi
 NEAR_EXTENSION_DEG = 5.0  # knee flexion below this warns: the loop Jacobian is near singular
@@ -30,11 +29,11 @@ def wrap(angle):
     return np.mod(angle, TWO_PI)
 
 
-def ankle_position(linkage: Linkage, side: str, q1, q_foot) -> np.ndarray:
-    """Ankle = ±(L1/2) e(q1) − L_foot e(q_foot) [m], shape (N, 2)."""
-    foot = LEG_BODIES[side][2]
-    pedal = CRANK_SIGN[side] * 0.5 * linkage.L[CRANK] * unit(q1)
-    return pedal - linkage.L[foot] * unit(q_foot)
+def ankle_position(linkage: Linkage, side: str, q1, q_foot):
+    """Ankle = ±(L1/2) e(q1) − L_foot e(q_foot) [m], as its x and y (each (N,))."""
+    half = CRANK_SIGN[side] * 0.5 * linkage.L[CRANK]
+    l_foot = linkage.L[LEG_BODIES[side][2]]
+    return half * np.sin(q1) - l_foot * np.sin(q_foot), half * np.cos(q1) - l_foot * np.cos(q_foot)
 
 
 def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
@@ -44,9 +43,9 @@ def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
     difference at any crank angle, naming the side, the angles and the shortfall in mm.
     """
     l_thigh, l_shank, _ = linkage.leg_lengths(side)
-    hip = linkage.hip
-    span = ankle_position(linkage, side, q1, q_foot) - hip
-    dist = np.hypot(span[:, 0], span[:, 1])
+    ankle_x, ankle_y = ankle_position(linkage, side, q1, q_foot)
+    span_x, span_y = ankle_x + linkage.D2, ankle_y - linkage.D1  # hip to ankle; H = (−D2, D1)
+    dist = np.hypot(span_x, span_y)
     too_far = dist - (l_thigh + l_shank)
     too_near = abs(l_thigh - l_shank) - dist
     for excess, what, relation in ((too_far, "cannot reach the pedal", "beyond thigh + shank"),
@@ -58,14 +57,14 @@ def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
                 f" {1000 * excess.max():.1f} mm short (the hip-ankle distance is that far {relation};"
                 f" check hip_height, hip_setback, crank_length and the {side} segment lengths)"
             )
+    # The knee from the hip: `along` the unit span u, `height` along u turned +90° (forward
+    # when u points down).
     along = (l_thigh**2 - l_shank**2 + dist**2) / (2.0 * dist)
     height = np.sqrt(np.maximum(l_thigh**2 - along**2, 0.0))
-    u = span / dist[:, None]
-    n = np.stack((-u[:, 1], u[:, 0]), axis=-1)  # u turned +90°: forward when u points down
-    knee = hip + along[:, None] * u + height[:, None] * n
-    ankle = hip + span
-    theta_thigh = np.arctan2(knee[:, 0] - hip[0], knee[:, 1] - hip[1])  # e(φ) = (sin, cos)
-    theta_shank = np.arctan2(ankle[:, 0] - knee[:, 0], ankle[:, 1] - knee[:, 1])
+    ux, uy = span_x / dist, span_y / dist
+    knee_x, knee_y = along * ux - height * uy, along * uy + height * ux
+    theta_thigh = np.arctan2(knee_x, knee_y)  # e(φ) = (sin, cos)
+    theta_shank = np.arctan2(span_x - knee_x, span_y - knee_y)
     if angles_deg is not None:
         warn_near_extension(side, l_shank, l_thigh, theta_shank, theta_thigh, angles_deg)
     return wrap(theta_shank), wrap(theta_thigh)
