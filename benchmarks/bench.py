@@ -30,7 +30,7 @@ import pedaling  # noqa: E402
 from pedaling.motion import constant_cadence  # noqa: E402
 from pedaling.pinocchio_solver import Solver  # noqa: E402
 from pedaling.reference import solve as reference_solve  # noqa: E402
-from pedaling.solve import pedal_forces_for  # noqa: E402
+from pedaling.solve import make_solver, pedal_forces_for, solve_in_chunks  # noqa: E402
 
 
 def timed(fn, repeat):
@@ -141,8 +141,10 @@ def main(argv=None) -> None:
     long_forces = pedal_forces_for(long_config, long_motion)
     n = len(long_motion)
     table_mb = n * len(pedaling.COLUMNS) * 8 / 2**20
-    for name, fn in (("pinocchio", lambda: Solver(long_config).solve(long_motion, long_forces)),
-                     ("reference", lambda: reference_solve(long_config, long_motion, long_forces))):
+    for name in ("pinocchio", "reference"):
+        def fn(name=name):  # the library's path: models built, solved in chunks
+            return solve_in_chunks(make_solver(long_config, name), long_motion, long_forces)
+
         med, _ = timed(fn, 3)
         print(f"long grid {n} frames, {name:9s}: {n / med * 1e3:10.0f} frames/s, "
               f"peak memory {peak_memory(fn):6.1f} MiB (output table {table_mb:.1f} MiB)")
@@ -159,14 +161,10 @@ def main(argv=None) -> None:
             motion_t, forces_t = trial_motion(read_trial(path, config), config, path)
             prep = time.perf_counter() - start
             print(f"long trial {n} samples: reading, filtering and differentiating {prep:.2f} s")
-            from pedaling.solve import CHUNK_FRAMES, make_solver
-
             for name in ("pinocchio", "reference"):
                 run = make_solver(config, name)
                 start = time.perf_counter()
-                for first in range(0, n, CHUNK_FRAMES):
-                    frames = slice(first, min(first + CHUNK_FRAMES, n))
-                    run(motion_t[frames], forces_t[frames])
+                solve_in_chunks(run, motion_t, forces_t)
                 elapsed = time.perf_counter() - start
                 print(f"long trial {n} samples, {name:9s} solver alone: {n / elapsed:8.0f} frames/s")
             for name in ("pinocchio", "reference"):

@@ -18,8 +18,8 @@ from .trial import read_trial, trial_motion
 
 SOLVERS = ("pinocchio", "reference")
 DEFAULT_SOLVER = "pinocchio"
-CHUNK_FRAMES = 5_000  # frames solved at once in a trial: bounds the working memory and keeps
-# the temporaries in cache (measured: 370k and 140k frames/s at 5,000 against 330k and 100k at 20,000)
+CHUNK_FRAMES = 5_000  # frames solved at once: bounds the working memory and keeps the
+# temporaries in cache (measured: 370k and 140k frames/s at 5,000 against 330k and 100k at 20,000)
 
 
 def pedal_forces_for(config: Config, motion: Motion, forces=None) -> np.ndarray:
@@ -61,7 +61,28 @@ def solve(config: Config | None = None, solver: str = DEFAULT_SOLVER, *, forces=
     config = config if config is not None else load_config()
     run = make_solver(config, solver)
     motion = motion if motion is not None else constant_cadence(config)
-    return with_powers(run(motion, pedal_forces_for(config, motion, forces)))
+    return with_powers(solve_in_chunks(run, motion, pedal_forces_for(config, motion, forces)))
+
+
+def solve_in_chunks(run, motion: Motion, pedal_forces: np.ndarray, chunk: int = CHUNK_FRAMES,
+                    progress=None) -> Result:
+    """`run(motion, pedal_forces)` over `chunk` frames at a time, gathered into one Result;
+    `progress(done, total)` is called after each chunk."""
+    n = len(motion)
+    if n <= chunk:
+        result = run(motion, pedal_forces)
+        if progress:
+            progress(n, n)
+        return result
+    columns = {name: np.empty(n) for name in COLUMNS}
+    for start in range(0, n, chunk):
+        frames = slice(start, min(start + chunk, n))
+        part = run(motion[frames], pedal_forces[frames])
+        for name in COLUMNS:
+            columns[name][frames] = part[name]
+        if progress:
+            progress(frames.stop, n)
+    return Result(columns, solver=part.solver)
 
 
 def with_powers(result: Result) -> Result:
@@ -84,15 +105,5 @@ def solve_trial(config: Config, path: str | Path, solver: str = DEFAULT_SOLVER, 
     """Solve a measured trial (trial.py) sample by sample, in chunks of `chunk` samples so that
     the working memory stays bounded; `progress(done, total)` is called after each chunk."""
     motion, pedal_forces = trial_motion(read_trial(path, config), config, path)
-    run = make_solver(config, solver)
-    n = len(motion)
-    columns = {name: np.empty(n) for name in COLUMNS}
-    for start in range(0, n, chunk):
-        frames = slice(start, min(start + chunk, n))
-        part = run(motion[frames], pedal_forces[frames])
-        for name in COLUMNS:
-            columns[name][frames] = part[name]
-        if progress:
-            progress(frames.stop, n)
-    samples = with_powers(Result(columns, solver=solver))
+    samples = with_powers(solve_in_chunks(make_solver(config, solver), motion, pedal_forces, chunk, progress))
     return TrialResult(samples, cycle_table(samples, config.motion.step_deg))
