@@ -41,11 +41,11 @@ class Solver:
         n = len(motion)
         phi, dphi, ddphi = (np.zeros((n, 8)) for _ in range(3))
         phi[:, 1:] = angles
-        q1 = q_in[:, 0] + (phi[:, 1] - q_in[:, 0] + np.pi) % (2 * np.pi) - np.pi  # in [0, 2π)
+        phi[:, 1] = q_in[:, 0] + (phi[:, 1] - q_in[:, 0] + np.pi) % (2 * np.pi) - np.pi  # q1 in [0, 2π)
         dphi[:, 1:] = V @ self.pm.S_absolute.T
         ddphi[:, 1:] = A @ self.pm.S_absolute.T
-        moments, reactions = moments_and_reactions(self.rnea, Q, V, A, Jc, q1, phi[:, 1:], pedal_forces)
-        phi[:, 1] = motion.q[:, 0] + (q1 - q_in[:, 0])  # the caller's continuous q1
+        moments, reactions = moments_and_reactions(self.rnea, Q, V, A, Jc, phi, pedal_forces)
+        phi[:, 1] = motion.q[:, 0] + (phi[:, 1] - q_in[:, 0])  # the caller's continuous q1
         return Result.from_solution(angles_deg, motion.time_s, phi, dphi, ddphi, pedal_forces,
                                     moments, reactions, solver="pinocchio")
 

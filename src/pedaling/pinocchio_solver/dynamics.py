@@ -15,47 +15,44 @@ from __future__ import annotations
 import numpy as np
 
 from .augmented import BatchRNEA
+from ..result import JOINT_BODIES
 from .model import JOINTS, PedalingModel
 
-# The parent body of each joint's slider, as its column in (q1, q2, q3, theta4..theta7);
-# None for the ground.
-PARENT_ANGLE = {"crank": None, "hip_R": None, "knee_R": 4, "ankle_R": 3,  # theta5, theta4
-                "hip_L": None, "knee_L": 6, "ankle_L": 5}  # theta7, theta6
+PARENT_BODY = [JOINT_BODIES[name][0] for name in JOINTS]  # whose axes each slider has
+# What each joint passes of the pedal forces (F_R, F_L): its leg's, or minus both at the crank.
+PEDAL_SHARE = np.array([{"crank": (-1, -1), "R": (1, 0), "L": (0, 1)}[j if j == "crank" else j[-1]]
+                        for j in JOINTS], dtype=float)  # (7 joints, 2 sides)
 
 
 class ReactionRNEA(BatchRNEA):
-    """RNEA over many frames on the reaction model; `moment_v` and `slider_v` are the columns
-    of each joint's own generalized force and of its slider's x and y."""
+    """RNEA over many frames on the reaction model; in the JOINTS order, `moment_v` and
+    `slider_v` are the columns of each joint's own generalized force and of its slider's x
+    and y, `plain_v` the joint's column in the plain model."""
 
     def __init__(self, pm: PedalingModel):
         super().__init__(pm.model, pm.reaction_model)
-        self.moment_v = {name: self.idx_v(name) for name in JOINTS}
-        self.slider_v = {name: self.idx_v(f"{name}_slider", rows=2) for name in JOINTS}
-        self.plain_v = {name: pm.idx_v(name) for name in JOINTS}
+        self.moment_v = [self.idx_v(name) for name in JOINTS]
+        self.slider_v = [self.idx_v(f"{name}_slider", rows=2) for name in JOINTS]  # (7, 2)
+        self.plain_v = [pm.idx_v(name) for name in JOINTS]
 
 
-def moments_and_reactions(rnea: ReactionRNEA, Q, V, A, Jc, q1, angles, pedal_forces):
+def moments_and_reactions(rnea: ReactionRNEA, Q, V, A, Jc, phi, pedal_forces):
     """Per CONVENTIONS joint: moments (N,) [N·m] and reaction forces (N, 2) [N], global
-    components, proximal on distal. `angles` (N, 7) absolute, `pedal_forces` (N, 4) [N]."""
+    components, proximal on distal. `phi` (N, 8) the body angles [rad] (column 0 the ground,
+    column 1 q1), `pedal_forces` (N, 4) [N]."""
     tau_all = rnea(Q, V, A)
+    n = len(phi)
+    sides = pedal_forces.reshape(n, 2, 2)  # (frame, side R/L, axis x/y)
     # λ: force on each foot (−F) in its crank pin's frame, turned by −ψ_crank = q1.
-    c, s = np.cos(q1), np.sin(q1)
-    lam = np.empty((len(q1), 4))
-    for col in (0, 2):
-        fx, fy = -pedal_forces[:, col], -pedal_forces[:, col + 1]
-        lam[:, col], lam[:, col + 1] = c * fx - s * fy, s * fx + c * fy
-    JcT_lambda = np.einsum("nri,nr->ni", Jc, lam)
-    moments, reactions = {}, {}
-    for name in JOINTS:
-        moments[name] = tau_all[:, rnea.moment_v[name]] - JcT_lambda[:, rnea.plain_v[name]]
-        local = tau_all[:, rnea.slider_v[name]]
-        parent = PARENT_ANGLE[name]
-        psi = np.zeros(len(q1)) if parent is None else -angles[:, parent]
-        cp, sp = np.cos(psi), np.sin(psi)
-        world = np.column_stack((cp * local[:, 0] - sp * local[:, 1], sp * local[:, 0] + cp * local[:, 1]))
-        if name == "crank":
-            world -= pedal_forces[:, 0:2] + pedal_forces[:, 2:4]
-        else:
-            world += pedal_forces[:, 0:2] if name.endswith("_R") else pedal_forces[:, 2:4]
-        reactions[name] = world
-    return moments, reactions
+    c, s = np.cos(phi[:, 1:2]), np.sin(phi[:, 1:2])
+    lam = -np.stack((c * sides[..., 0] - s * sides[..., 1], s * sides[..., 0] + c * sides[..., 1]), axis=-1)
+    JcT_lambda = np.einsum("nri,nr->ni", Jc, lam.reshape(n, 4))  # (N, nv)
+    moments = tau_all[:, rnea.moment_v] - JcT_lambda[:, rnea.plain_v]  # (N, 7) in the JOINTS order
+    # Slider forces from their parents' axes to the global frame, plus the pedal forces passed on.
+    local = tau_all[:, rnea.slider_v]  # (N, 7, 2)
+    psi = -phi[:, PARENT_BODY]  # the parent's turn (counter-clockwise) from the global axes
+    cp, sp = np.cos(psi), np.sin(psi)
+    world = np.stack((cp * local[..., 0] - sp * local[..., 1], sp * local[..., 0] + cp * local[..., 1]), axis=-1)
+    world += PEDAL_SHARE @ sides
+    return ({name: moments[:, k] for k, name in enumerate(JOINTS)},
+            {name: world[:, k] for k, name in enumerate(JOINTS)})
