@@ -62,12 +62,20 @@ def read_numeric_csv(path: str | Path, required=(), alternatives=()) -> dict[str
     return columns
 
 
+CSV_BLOCK_ROWS = 2000  # rows formatted by one % operation
+
+
 def write_csv_atomic(path: str | Path, header: list[str], data: np.ndarray) -> None:
-    """Write `data` (N, len(header)) as CSV, atomically (see `write_atomic`)."""
+    """Write `data` (N, len(header)) as CSV, atomically (see `write_atomic`). Each number is
+    the shortest text that reads back to the same double (0.6, not 0.59999999999999998)."""
+    data = np.asarray(data, dtype=float).reshape(-1, len(header))
+    row = ",".join(["%r"] * len(header)) + "\n"
 
     def body(stream):
         stream.write(",".join(header) + "\n")
-        np.savetxt(stream, data, delimiter=",", fmt="%.17g")
+        for start in range(0, len(data), CSV_BLOCK_ROWS):
+            block = data[start:start + CSV_BLOCK_ROWS]
+            stream.write((row * len(block)) % tuple(block.ravel().tolist()))
 
     write_atomic(path, body)
 
