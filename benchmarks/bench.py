@@ -156,7 +156,7 @@ def main(argv=None) -> None:
         with tempfile.TemporaryDirectory() as folder:
             path = Path(folder) / "long_trial.csv"
             n = long_trial(path, args.trial_seconds)
-            table_mb = n * len(pedaling.COLUMNS) * 8 / 2**20
+            table_mb = n * len(pedaling.solve(config).names) * 8 / 2**20  # with the power columns
             start = time.perf_counter()
             motion_t, forces_t = trial_motion(read_trial(path, config), config, path)
             prep = time.perf_counter() - start
