@@ -17,3 +17,14 @@ def test_written_numbers_read_back_bit_for_bit_in_their_shortest_form(tmp_path):
     lines = path.read_text().splitlines()
     assert len(lines) == rows + 1
     assert lines[1] == "0.6,0.1,0.3333333333333333"
+
+
+def test_columns_are_written_block_by_block_with_progress(tmp_path):
+    columns = [np.arange(5000.0), np.linspace(0.0, 1.0, 5000)]
+    calls = []
+    path = tmp_path / "columns.csv"
+    write_csv_atomic(path, ["k", "x"], columns, progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(2000, 5000), (4000, 5000), (5000, 5000)]
+    back = read_numeric_csv(path, required=("k", "x"))
+    np.testing.assert_array_equal(back["k"], columns[0])
+    np.testing.assert_array_equal(back["x"], columns[1])

@@ -14,6 +14,7 @@ from pathlib import Path
 from . import __version__
 from .config import load_config
 from .errors import PedalingError
+from .result import Result
 from .solve import DEFAULT_SOLVER, SOLVERS, solve
 from .summary import format_metrics, format_summary
 
@@ -59,9 +60,16 @@ def _print_cycle(result) -> None:
 
 
 def _write(table, path, what: str) -> None:
-    """Write a result or cycle table to `path` (if given), atomically, and say so."""
+    """Write a result or cycle table to `path` (if given), atomically, and say so; a long
+    result table shows a progress bar while its rows are formatted."""
     if path:
-        table.to_csv(path)
+        if isinstance(table, Result) and len(table) > 50_000:
+            from .progress import ProgressBar
+
+            with ProgressBar(f"writing {path}") as bar:
+                table.to_csv(path, progress=bar.update)
+        else:
+            table.to_csv(path)
         print(f"wrote {path} ({what})")
 
 

@@ -86,6 +86,7 @@ class Result:
     def to_array(self) -> np.ndarray:
         return np.column_stack(list(self.columns.values()))
 
-    def to_csv(self, path: str | Path) -> None:
-        """Write the table (header + one row per frame); atomic: all or nothing."""
-        write_csv_atomic(path, self.names, self.to_array())
+    def to_csv(self, path: str | Path, progress=None) -> None:
+        """Write the table (header + one row per frame); atomic: all or nothing.
+        `progress(done, total)` is called as the rows are written."""
+        write_csv_atomic(path, self.names, list(self.columns.values()), progress)

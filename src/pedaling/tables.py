@@ -65,17 +65,24 @@ def read_numeric_csv(path: str | Path, required=(), alternatives=()) -> dict[str
 CSV_BLOCK_ROWS = 2000  # rows formatted by one % operation
 
 
-def write_csv_atomic(path: str | Path, header: list[str], data: np.ndarray) -> None:
-    """Write `data` (N, len(header)) as CSV, atomically (see `write_atomic`). Each number is
-    the shortest text that reads back to the same double (0.6, not 0.59999999999999998)."""
-    data = np.asarray(data, dtype=float).reshape(-1, len(header))
+def write_csv_atomic(path: str | Path, header: list[str], data, progress=None) -> None:
+    """Write `data` as CSV, atomically (see `write_atomic`): an (N, len(header)) array, or one
+    (N,) column per header name (written block by block, never stacked whole). Each number is
+    the shortest text that reads back to the same double (0.6, not 0.59999999999999998).
+    `progress(done, total)` is called after each block of rows."""
+    columns = list(np.asarray(data, dtype=float).T) if isinstance(data, np.ndarray) else list(data)
+    if len(columns) != len(header):
+        raise ValueError(f"{len(header)} names for {len(columns)} columns")
+    n = len(columns[0]) if columns else 0
     row = ",".join(["%r"] * len(header)) + "\n"
 
     def body(stream):
         stream.write(",".join(header) + "\n")
-        for start in range(0, len(data), CSV_BLOCK_ROWS):
-            block = data[start:start + CSV_BLOCK_ROWS]
+        for start in range(0, n, CSV_BLOCK_ROWS):
+            block = np.column_stack([c[start:start + CSV_BLOCK_ROWS] for c in columns]).astype(float)
             stream.write((row * len(block)) % tuple(block.ravel().tolist()))
+            if progress:
+                progress(start + len(block), n)
 
     write_atomic(path, body)
 
