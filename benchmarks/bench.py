@@ -2,8 +2,8 @@
 
     uv run --group bench python benchmarks/bench.py [--config FILE] [--repeat 30]
 
-Prints, for a full cycle of the config (default: the embedded case, 361 frames): the median and
-spread (interquartile range) of each solver, the floor (the Pinocchio calls any such route must
+Prints, for a full cycle of the config (default: the embedded case, 361 frames): the median,
+the spread (interquartile range) and the best run of each solver, the floor (the Pinocchio calls any such route must
 make per frame: one computeJointJacobians, two joint Jacobians, one rnea, in a Python loop over
 the frames) and the ratio to it, a straightforward per-frame MuJoCo implementation
 (mujoco_baseline.py) and the speed-ups over it; then frames per second and peak memory on a long
@@ -41,7 +41,7 @@ def timed(fn, repeat):
         times.append(time.perf_counter() - start)
     times = np.array(times) * 1e3
     q1, med, q3 = np.percentile(times, [25, 50, 75])
-    return med, q3 - q1
+    return med, f"IQR {q3 - q1:.3f}, best {times.min():.3f}"
 
 
 def floor_loop(solver, Q, V, A):
@@ -118,20 +118,20 @@ def main(argv=None) -> None:
     solver = Solver(config)
     Q, V, A, _, _ = solver.kinematics.solve(solver.closed_form_guess(motion), motion.q, motion.dq,
                                             motion.ddq, motion.crank_angle_deg)
-    floor, floor_iqr = timed(floor_loop(solver, Q, V, A), args.repeat)
-    pin_med, pin_iqr = timed(lambda: solver.solve(motion, forces), args.repeat)
+    floor, floor_spread = timed(floor_loop(solver, Q, V, A), args.repeat)
+    pin_med, pin_spread = timed(lambda: solver.solve(motion, forces), args.repeat)
     build_med, _ = timed(lambda: Solver(config).solve(motion, forces), args.repeat)
-    ref_med, ref_iqr = timed(lambda: reference_solve(config, motion, forces), args.repeat)
-    print(f"floor (4 Pinocchio calls per frame)  {floor:8.3f} ms  (IQR {floor_iqr:.3f})")
-    print(f"pinocchio solver, full cycle         {pin_med:8.3f} ms  (IQR {pin_iqr:.3f})  = {pin_med / floor:.2f} x floor")
+    ref_med, ref_spread = timed(lambda: reference_solve(config, motion, forces), args.repeat)
+    print(f"floor (4 Pinocchio calls per frame)  {floor:8.3f} ms  ({floor_spread})")
+    print(f"pinocchio solver, full cycle         {pin_med:8.3f} ms  ({pin_spread})  = {pin_med / floor:.2f} x floor")
     print(f"pinocchio solver, with model build   {build_med:8.3f} ms")
-    print(f"reference solver, full cycle         {ref_med:8.3f} ms  (IQR {ref_iqr:.3f})")
+    print(f"reference solver, full cycle         {ref_med:8.3f} ms  ({ref_spread})")
     try:
         from mujoco_baseline import MujocoBaseline
 
         baseline = MujocoBaseline(config)
-        mj_med, mj_iqr = timed(lambda: baseline.solve(motion, forces), max(3, args.repeat // 6))
-        print(f"mujoco, straightforward per frame    {mj_med:8.3f} ms  (IQR {mj_iqr:.3f})")
+        mj_med, mj_spread = timed(lambda: baseline.solve(motion, forces), max(3, args.repeat // 6))
+        print(f"mujoco, straightforward per frame    {mj_med:8.3f} ms  ({mj_spread})")
         print(f"speed-up over mujoco: pinocchio {mj_med / pin_med:.1f} x, reference {mj_med / ref_med:.1f} x")
     except ImportError:
         print("mujoco not installed: run with `uv run --group bench` for the baseline")
