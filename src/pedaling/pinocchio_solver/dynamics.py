@@ -30,6 +30,9 @@ class ReactionRNEA(BatchRNEA):
     and y, `plain_v` the joint's column in the plain model."""
 
     def __init__(self, pm: PedalingModel):
+        for j in range(1, pm.model.njoints):  # so that a slider's axes are its parent body's
+            if not np.array_equal(pm.model.jointPlacements[j].rotation, np.eye(3)):
+                raise ValueError(f"joint {pm.model.names[j]} is placed with a rotation: the reactions assume none")
         super().__init__(pm.model, pm.reaction_model)
         self.moment_v = [self.idx_v(name) for name in JOINTS]
         self.slider_v = [self.idx_v(f"{name}_slider", rows=2) for name in JOINTS]  # (7, 2)

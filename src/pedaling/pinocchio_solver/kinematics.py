@@ -23,6 +23,7 @@ from .augmented import BatchRNEA
 from .model import IN_PLANE_ROWS, LOOP_POINTS, PedalingModel, absolute_from_joint_angles
 
 TOLERANCE = 1e-13  # [m] and [rad]: largest loop residual and input-angle error accepted
+FOOT_COLUMN = {"R": 1, "L": 2}  # each loop's foot angle (q2, q3) among the absolute angles
 MAX_ITERATIONS = 30
 
 
@@ -42,7 +43,8 @@ class LoopState(NamedTuple):
 
 
 class LoopKinematics:
-    """Pinocchio data and constraint data for one model, reused frame after frame."""
+    """Pinocchio data and constraint data for one model, reused frame after frame, and the
+    accelerometer model's batched RNEA."""
 
     def __init__(self, pm: PedalingModel):
         self.pm = pm
@@ -58,8 +60,8 @@ class LoopKinematics:
                       *(d.extract() for d in self.cdata))
         self.accelerometers = BatchRNEA(pm.model, pm.accelerometer_model)
         # per loop: the x, y columns of its crank pin's and its spindle's accelerometers
-        self.accelerometer_v = [[self.accelerometers.idx_v(f"{point}_a", rows=2) for point in points]
-                                for points in LOOP_POINTS.values()]
+        self.accelerometer_v = {side: [self.accelerometers.idx_v(f"{point}_a", rows=2) for point in points]
+                                for side, points in LOOP_POINTS.items()}
 
     def absolute_angles(self, q: np.ndarray) -> np.ndarray:
         """(..., 7): q1, q2, q3, theta4..theta7 [rad] of configuration(s) q (not wrapped)."""
@@ -105,8 +107,8 @@ class LoopKinematics:
         R(q1 − q_foot)."""
         measured = self.accelerometers(Q, V)
         out = np.empty((len(Q), 4))
-        for loop, ((pin_v, spindle_v), foot) in enumerate(zip(self.accelerometer_v, (1, 2))):
-            psi = angles[:, 0] - angles[:, foot]
+        for loop, (side, (pin_v, spindle_v)) in enumerate(self.accelerometer_v.items()):
+            psi = angles[:, 0] - angles[:, FOOT_COLUMN[side]]
             c, s = np.cos(psi), np.sin(psi)
             (px, py), (sx, sy) = measured[:, pin_v].T, measured[:, spindle_v].T
             out[:, 2 * loop], out[:, 2 * loop + 1] = c * sx - s * sy - px, s * sx + c * sy - py
