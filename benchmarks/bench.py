@@ -27,6 +27,7 @@ import pinocchio as pin
 sys.path.insert(0, str(Path(__file__).parent))
 
 import pedaling  # noqa: E402
+from pedaling.config import config_from_dict  # noqa: E402
 from pedaling.motion import constant_cadence  # noqa: E402
 from pedaling.pinocchio_solver import Solver  # noqa: E402
 from pedaling.reference import solve as reference_solve  # noqa: E402
@@ -56,6 +57,27 @@ def floor_loop(solver, Q, V, A):
             pin.getJointJacobian(model, data, ankle_l, world)
             pin.rnea(model, data, Q[k], V[k], A[k])
     return run
+
+
+def cycle_times(config, repeat: int) -> dict:
+    """(median [ms], spread) of a full cycle for the floor, both solvers, the Pinocchio solver
+    with its model build, and the MuJoCo baseline when it is installed."""
+    motion = constant_cadence(config)
+    forces = pedal_forces_for(config, motion)
+    solver = Solver(config)
+    Q, V, A, _, _ = solver.kinematics.solve(solver.closed_form_guess(motion), motion.q, motion.dq,
+                                            motion.ddq, motion.crank_angle_deg)
+    times = {"floor": timed(floor_loop(solver, Q, V, A), repeat),
+             "pinocchio": timed(lambda: solver.solve(motion, forces), repeat),
+             "build": timed(lambda: Solver(config).solve(motion, forces), repeat),
+             "reference": timed(lambda: reference_solve(config, motion, forces), repeat)}
+    try:
+        from mujoco_baseline import MujocoBaseline
+    except ImportError:
+        return times
+    baseline = MujocoBaseline(config)
+    times["mujoco"] = timed(lambda: baseline.solve(motion, forces), max(3, repeat // 6))
+    return times
 
 
 def peak_memory(fn):
@@ -103,6 +125,7 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", type=Path)
     parser.add_argument("--repeat", type=int, default=30)
+    parser.add_argument("--riders", type=int, default=3, help="seeded riders timed after the config (0: none)")
     parser.add_argument("--trial-seconds", type=float, default=600.0, help="long trial length at 1000 Hz (0: skip)")
     parser.add_argument("--child-trial", nargs=2, metavar=("CSV", "SOLVER"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -110,31 +133,38 @@ def main(argv=None) -> None:
         return child_trial(pedaling.load_config(args.config), *args.child_trial)
     config = pedaling.load_config(args.config)
     motion = constant_cadence(config)
-    forces = pedal_forces_for(config, motion)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()},"
           f" pin {pin.__version__}, numpy {np.__version__}")
     print(f"case: {args.config or 'embedded default'}, {len(motion)} frames, median of {args.repeat}")
 
-    solver = Solver(config)
-    Q, V, A, _, _ = solver.kinematics.solve(solver.closed_form_guess(motion), motion.q, motion.dq,
-                                            motion.ddq, motion.crank_angle_deg)
-    floor, floor_spread = timed(floor_loop(solver, Q, V, A), args.repeat)
-    pin_med, pin_spread = timed(lambda: solver.solve(motion, forces), args.repeat)
-    build_med, _ = timed(lambda: Solver(config).solve(motion, forces), args.repeat)
-    ref_med, ref_spread = timed(lambda: reference_solve(config, motion, forces), args.repeat)
+    times = cycle_times(config, args.repeat)
+    floor, floor_spread = times["floor"]
+    pin_med, pin_spread = times["pinocchio"]
+    ref_med, ref_spread = times["reference"]
     print(f"floor (4 Pinocchio calls per frame)  {floor:8.3f} ms  ({floor_spread})")
     print(f"pinocchio solver, full cycle         {pin_med:8.3f} ms  ({pin_spread})  = {pin_med / floor:.2f} x floor")
-    print(f"pinocchio solver, with model build   {build_med:8.3f} ms")
+    print(f"pinocchio solver, with model build   {times['build'][0]:8.3f} ms")
     print(f"reference solver, full cycle         {ref_med:8.3f} ms  ({ref_spread})")
-    try:
-        from mujoco_baseline import MujocoBaseline
-
-        baseline = MujocoBaseline(config)
-        mj_med, mj_spread = timed(lambda: baseline.solve(motion, forces), max(3, args.repeat // 6))
+    if "mujoco" in times:
+        mj_med, mj_spread = times["mujoco"]
         print(f"mujoco, straightforward per frame    {mj_med:8.3f} ms  ({mj_spread})")
         print(f"speed-up over mujoco: pinocchio {mj_med / pin_med:.1f} x, reference {mj_med / ref_med:.1f} x")
-    except ImportError:
+    else:
         print("mujoco not installed: run with `uv run --group bench` for the baseline")
+    if args.riders:
+        sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
+        from riders import random_riders
+
+        print("seeded riders of the cross-checks (tests/riders.py, seed 2026), medians [ms]:")
+        for k, raw in enumerate(random_riders(2026, args.riders), start=1):
+            t = {name: value[0] for name, value in cycle_times(config_from_dict(raw), args.repeat).items()}
+            line = (f"  rider {k} ({raw['motion']['cadence_rpm']:5.1f} rpm): floor {t['floor']:.3f},"
+                    f" pinocchio {t['pinocchio']:.3f} = {t['pinocchio'] / t['floor']:.2f} x floor,"
+                    f" reference {t['reference']:.3f}")
+            if "mujoco" in t:
+                line += (f", mujoco {t['mujoco']:.1f}: {t['mujoco'] / t['pinocchio']:.1f} x and"
+                         f" {t['mujoco'] / t['reference']:.1f} x")
+            print(line)
 
     long_config = config.with_motion(step_deg=0.01)
     long_motion = constant_cadence(long_config)
