@@ -12,7 +12,6 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from .config import MODELS_DIR
 from .errors import InputDataError
@@ -64,6 +63,8 @@ def global_to_pedal_frame(fx, fy, q_foot):
 
 def pedal_forces_from_csv(path: str | Path, motion: Motion) -> np.ndarray:
     """Forces of a periodic CSV profile resampled onto the motion's crank angles, (N, 4) [N]."""
+    from scipy.interpolate import CubicSpline  # here, not at import: it takes 0.8 s to load
+
     path = Path(path)
     columns = read_numeric_csv(path, ["crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS])
     frame = "global" if FORCE_COLUMNS[0] in columns else "pedal"
