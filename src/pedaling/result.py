@@ -83,9 +83,6 @@ class Result:
             out[:, body] = self.columns[prefix + name]
         return out
 
-    def to_array(self) -> np.ndarray:
-        return np.column_stack(list(self.columns.values()))
-
     def to_csv(self, path: str | Path, progress=None) -> None:
         """Write the table (header + one row per frame); atomic: all or nothing.
         `progress(done, total)` is called as the rows are written."""

@@ -4,24 +4,31 @@
 rows): the foot gets −F at its spindle and the crank +F at its pin (F: force of the foot on the
 pedal). RNEA runs on the reaction model (augmented.py), the same tree with a massless slider
 before every joint, held at rest: its generalized force is the force the parent exerts on the
-child through the joint, in the parent's axes (the URDF's joints carry no rotation). The pedal forces add to
-those what they push through the joint: +F_s at each joint of leg s (its subtree holds that
-foot), −(F_R + F_L) at the crank. A test checks all of it against rnea with external forces
-and data.f.
+child through the joint, in the parent's axes (the URDF's joints carry no rotation). The pedal
+forces add to those what they push through the joint: +F_s at each joint of leg s (its subtree
+holds that foot), −(F_R + F_L) at the crank. A test checks all of it against rnea with
+external forces and data.f.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .augmented import BatchRNEA
 from ..result import JOINT_BODIES
+from .augmented import BatchRNEA
 from .model import JOINTS, PedalingModel
 
 PARENT_BODY = [JOINT_BODIES[name][0] for name in JOINTS]  # whose axes each slider has
-# What each joint passes of the pedal forces (F_R, F_L): its leg's, or minus both at the crank.
-PEDAL_SHARE = np.array([{"crank": (-1, -1), "R": (1, 0), "L": (0, 1)}[j if j == "crank" else j[-1]]
-                        for j in JOINTS], dtype=float)  # (7 joints, 2 sides)
+
+
+def _pedal_share(joint: str) -> tuple[float, float]:
+    """What a joint passes on of the pedal forces (F_R, F_L): its own leg's, minus both at the crank."""
+    if joint == "crank":
+        return (-1.0, -1.0)
+    return (1.0, 0.0) if joint.endswith("_R") else (0.0, 1.0)
+
+
+PEDAL_SHARE = np.array([_pedal_share(j) for j in JOINTS])  # (7 joints, 2 sides)
 
 
 class ReactionRNEA(BatchRNEA):
