@@ -12,6 +12,7 @@ import pedaling
 from pedaling.config import config_from_dict
 from pedaling.motion import constant_cadence
 from pedaling.pinocchio_solver import Solver, build
+from pedaling.pinocchio_solver.augmented import BatchRNEA
 from pedaling.pinocchio_solver.kinematics import LoopKinematics
 from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute
 from pedaling.pinocchio_solver.urdf import urdf_text
@@ -117,6 +118,18 @@ def test_a_perturbed_starting_frame_is_found_and_closed_by_newton_raphson(defaul
     repaired = solver.kinematics.solve(guess, *args)
     for a, b in zip(exact, repaired):
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
+
+
+def test_batched_rnea_gives_the_same_forces_on_one_thread_as_on_two(default_config):
+    solver = Solver(default_config)
+    motion = constant_cadence(default_config)
+    Q, V, A, _, _ = solver.kinematics.solve(solver.closed_form_guess(motion), motion.q, motion.dq,
+                                            motion.ddq, motion.crank_angle_deg)
+    pm = solver.pm
+    for augmented in (pm.reaction_model, pm.accelerometer_model):
+        one, two = (BatchRNEA(pm.model, augmented, threads=t)(Q, V, A) for t in (1, 2))
+        assert np.abs(one).max() > 1.0
+        np.testing.assert_array_equal(one, two)
 
 
 def test_model_has_nq_8_nv_7_and_joint_ids_found_by_name(default_config):

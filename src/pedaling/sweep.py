@@ -73,6 +73,13 @@ def _run(job):
     return point, row, ""
 
 
+def _one_rnea_thread() -> None:
+    """Worker start: RNEA on one thread, as the workers themselves fill the cores."""
+    from .pinocchio_solver import augmented
+
+    augmented.THREADS = 1
+
+
 def sweep(config_path: str | Path | None, varies: list[str], solver: str = "pinocchio",
           workers: int | None = None, progress=None):
     """Solve every combination; yields (point, row or None, reason) in the grid's order."""
@@ -89,7 +96,7 @@ def sweep(config_path: str | Path | None, varies: list[str], solver: str = "pino
     if workers == 1:
         outputs = map(_run, jobs)
     else:
-        pool = ProcessPoolExecutor(max_workers=workers)
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_one_rnea_thread)
         outputs = pool.map(_run, jobs, chunksize=max(1, len(jobs) // (8 * workers)))
     try:
         for output in outputs:

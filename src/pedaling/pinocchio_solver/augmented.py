@@ -17,6 +17,8 @@ import os
 import numpy as np
 import pinocchio as pin
 
+# rneaInParallel's threads; a process that runs beside others on the cores (a sweep worker)
+# sets 1, or the threads outnumber the cores (measured: a 369-point sweep 3.7 s, against 1.8 s).
 THREADS = max(1, min(2, os.cpu_count() or 1))
 
 
@@ -62,10 +64,10 @@ def _indices(model: pin.Model, augmented: pin.Model, size: str, start: str):
 class BatchRNEA:
     """Generalized forces of `augmented` at the plain model's states, frame by frame in C++."""
 
-    def __init__(self, model: pin.Model, augmented: pin.Model, threads: int = THREADS):
+    def __init__(self, model: pin.Model, augmented: pin.Model, threads: int | None = None):
         self.augmented = augmented
-        self.threads = threads
-        self.pool = pin.ModelPool(augmented, threads)
+        self.threads = threads or THREADS
+        self.pool = pin.ModelPool(augmented, self.threads)
         self.q_index = _indices(model, augmented, "nq", "idx_q")
         self.v_index = _indices(model, augmented, "nv", "idx_v")
         self.neutral = pin.neutral(augmented)
