@@ -105,16 +105,21 @@ def test_accelerometer_drift_equals_the_constraint_acceleration_error_at_zero_ac
     np.testing.assert_allclose(drift, expected, rtol=0, atol=1e-11)
 
 
-def test_a_perturbed_starting_frame_is_found_and_closed_by_newton_raphson(default_config):
-    """Each frame's own residual decides: a start off the loops in the middle of the cycle is
-    closed to the same state as from the exact closed form."""
+def test_a_start_off_the_loops_is_found_by_its_own_residual_and_closed(default_config):
+    """Each frame's own loop residual decides: a start at frame 100 that keeps the input angles
+    (hip +0.05 rad, knee −0.05 rad: the foot's absolute angle is unchanged) but opens the loop
+    is closed by Newton-Raphson to the same state as from the exact closed form."""
     solver = Solver(default_config)
     motion = constant_cadence(default_config)
     guess = solver.closed_form_guess(motion)
     args = (motion.q, motion.dq, motion.ddq, motion.crank_angle_deg)
     exact = solver.kinematics.solve(guess, *args)
-    hip = solver.pm.model.joints[solver.pm.joint_id["hip_R"]].idx_q
+    joints = solver.pm.model.joints
+    hip, knee = (joints[solver.pm.joint_id[name]].idx_q for name in ("hip_R", "knee_R"))
     guess[100, hip] += 0.05  # [rad]
+    guess[100, knee] -= 0.05
+    error, _ = solver.kinematics.constraint_rows(guess[100])
+    assert np.abs(error).max() > 1e-3  # [m] the loop is open there
     repaired = solver.kinematics.solve(guess, *args)
     for a, b in zip(exact, repaired):
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
