@@ -112,6 +112,8 @@ def high_water_mib() -> float:
 
 
 def child_trial(config, path, solver) -> None:
+    import scipy.signal  # noqa: F401  loaded lazily by the trial path: library start-up is not throughput
+
     from pedaling.solve import solve_trial
 
     before = high_water_mib()

@@ -135,3 +135,15 @@ def test_resampled_csv_forces_pass_through_the_given_samples(default_config, tmp
         np.testing.assert_allclose(again[c][rows], base[c][rows], rtol=0, atol=1e-9)
         between = np.abs(again[c] - base[c]).max()
         assert 0 < between < 0.02 * np.abs(base[c]).max()  # a smooth curve between them
+
+
+def test_the_incidence_inverse_is_exact_so_the_systems_are_solved_by_sums():
+    """A of eqs. 16-18 is a tree's incidence matrix: its inverse has entries 0 and ±1 only and
+    A A⁻¹ = I exactly, so multiplying by A⁻¹ loses nothing against a solve."""
+    from pedaling.reference.dynamics import A_INV, SYSTEM14_INV, incidence
+
+    A = incidence()
+    assert set(np.unique(A_INV)) <= {-1.0, 0.0, 1.0}
+    np.testing.assert_array_equal(A @ A_INV, np.eye(7))
+    system14 = np.kron(np.eye(2), A)
+    np.testing.assert_array_equal(system14 @ SYSTEM14_INV, np.eye(14))
