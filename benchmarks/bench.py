@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+import scipy.signal  # noqa: F401  the trial path loads it lazily: loaded here, so that no timing counts start-up
 
 sys.path.insert(0, str(Path(__file__).parent))
 
@@ -112,8 +113,6 @@ def high_water_mib() -> float:
 
 
 def child_trial(config, path, solver) -> None:
-    import scipy.signal  # noqa: F401  loaded lazily by the trial path: library start-up is not throughput
-
     from pedaling.solve import solve_trial
 
     before = high_water_mib()
