@@ -102,7 +102,7 @@ def test_accelerometer_drift_equals_the_constraint_acceleration_error_at_zero_ac
     drift = solver.kinematics.drift(Q, V, angles)
     if raw["motion"]["cadence_rpm"] > 0:
         assert np.abs(expected).max() > 0.1  # [m/s²]
-    np.testing.assert_allclose(drift, expected, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(drift, expected, rtol=0, atol=1e-12)  # [m/s²] measured: up to 1e-13 on 36
 
 
 def test_a_start_off_the_loops_is_found_by_its_own_residual_and_closed(default_config):
