@@ -41,7 +41,8 @@ def _rod_visual(length: float, radius: float, z: float, material: str) -> str:
 
 def _joint(name: str, parent: str, child: str, xyz, kind="revolute") -> str:
     """A joint about z at `xyz` in the parent's frame."""
-    limit = '<limit lower="-6.283185307179586" upper="6.283185307179586" effort="1e6" velocity="1e3"/>' if kind == "revolute" else ""
+    limit = ('<limit lower="-6.283185307179586" upper="6.283185307179586" effort="1e6" velocity="1e3"/>'
+             if kind == "revolute" else "")
     return (f'  <joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
             f'<origin xyz="{_f(xyz[0])} {_f(xyz[1])} 0"/><axis xyz="0 0 1"/>{limit}</joint>\n')
 
@@ -66,7 +67,8 @@ def urdf_text(config: Config) -> str:
         '  <link name="ground"/>\n',
         '  <link name="crank">\n',
         _inertial(bike.crank_mass, 0.0, bike.crank_inertia),
-        f'    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="{_f(0.6 * half)}" length="0.01"/></geometry><material name="crank"/></visual>\n',
+        f'    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="{_f(0.6 * half)}"'
+        ' length="0.01"/></geometry><material name="crank"/></visual>\n',
         _rod_visual(half, 0.012, 0.02, "crank"),
         '  </link>\n',
         _joint("crank", "ground", "crank", (0.0, 0.0), kind="continuous"),
