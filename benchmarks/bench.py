@@ -1,13 +1,15 @@
 """Speed and memory of both solvers, measured in one run (run by hand, never in tests).
 
-    uv run --group bench python benchmarks/bench.py [--config FILE] [--repeat 30]
+    uv run --group bench python benchmarks/bench.py [--config FILE] [--repeat 30] [--riders 3]
+                                                     [--trial-seconds 600]
 
 Prints, for a full cycle of the config (default: the embedded case, 361 frames): the median,
 the spread (interquartile range) and the best run of each solver, the floor (the Pinocchio calls any such route must
 make per frame: one computeJointJacobians, two joint Jacobians, one rnea, in a Python loop over
 the frames) and the ratio to it, a straightforward per-frame MuJoCo implementation
-(mujoco_baseline.py) and the speed-ups over it; then frames per second and peak memory on a long
-grid (step 0.01°, 36,001 frames) and, when trials are available, on a long trial.
+(mujoco_baseline.py) and the speed-ups over it, then the same medians on seeded riders of the
+cross-checks (tests/riders.py); then frames per second and peak memory on a long grid (step
+0.01°, 36,001 frames) and on a long synthetic trial (600 s at 1000 Hz).
 """
 
 from __future__ import annotations
