@@ -4,9 +4,9 @@
                                                      [--trial-seconds 600]
 
 Prints, for a full cycle of the config (default: the embedded case, 361 frames): the median,
-the spread (interquartile range) and the best run of each solver, the floor (the Pinocchio calls any such route must
-make per frame: one computeJointJacobians, two joint Jacobians, one rnea, in a Python loop over
-the frames) and the ratio to it, a straightforward per-frame MuJoCo implementation
+the spread (interquartile range) and the best run of each solver, the floor (the Pinocchio
+calls any such route must make per frame: one computeJointJacobians, two joint Jacobians, one
+rnea, in a Python loop over the frames) and the ratio to it, a straightforward per-frame MuJoCo implementation
 (mujoco_baseline.py) and the speed-ups over it, then the same medians on seeded riders of the
 cross-checks (tests/riders.py); then frames per second and peak memory on a long grid (step
 0.01°, 36,001 frames) and on a long synthetic trial (600 s at 1000 Hz).
