@@ -37,7 +37,8 @@ def ankle_position(linkage: Linkage, side: str, q1, q_foot):
 
 
 def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
-    """(theta_shank, theta_thigh) [rad] in [0, 2π) closing one leg on the knee-forward branch.
+    """(theta_shank, theta_thigh) [rad] in (−π, π] closing one leg on the knee-forward branch
+    (not wrapped to [0, 2π): both solvers start from them and report wrapped angles).
 
     Raises GeometryError when the hip-ankle distance is beyond thigh + shank or below their
     difference at any crank angle, naming the side, the angles and the shortfall in mm.
@@ -67,7 +68,7 @@ def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
     theta_shank = np.arctan2(span_x - knee_x, span_y - knee_y)
     if angles_deg is not None:
         warn_near_extension(side, l_shank, l_thigh, theta_shank, theta_thigh, angles_deg)
-    return wrap(theta_shank), wrap(theta_thigh)
+    return theta_shank, theta_thigh
 
 
 def knee_flexion(theta_shank, theta_thigh):
