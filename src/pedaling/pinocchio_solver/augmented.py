@@ -72,11 +72,13 @@ class BatchRNEA:
         self.v_index = _indices(model, augmented, "nv", "idx_v")
         self.neutral = pin.neutral(augmented)
 
-    def idx_v(self, name: str, rows: int = 1):
-        """Column of the augmented model's joint `name` in the generalized forces; with
-        `rows`, a list of its first `rows` columns (a slider's x and y: rows = 2)."""
-        start = self.augmented.joints[self.augmented.getJointId(name)].idx_v
-        return start if rows == 1 else list(range(start, start + rows))
+    def idx_v(self, name: str) -> int:
+        """Column of the augmented model's joint `name` in the generalized forces."""
+        return self.augmented.joints[self.augmented.getJointId(name)].idx_v
+
+    def xy_v(self, slider: str) -> list[int]:
+        """The columns of a slider's x and y (its z is zero in this planar model)."""
+        return [self.idx_v(slider), self.idx_v(slider) + 1]
 
     def __call__(self, Q: np.ndarray, V: np.ndarray, A: np.ndarray | None = None) -> np.ndarray:
         """(N, nv_augmented) generalized forces at the plain model's Q (N, nq), V and A (N, nv)

@@ -42,7 +42,7 @@ class ReactionRNEA(BatchRNEA):
                 raise ValueError(f"joint {pm.model.names[j]} is placed with a rotation: the reactions assume none")
         super().__init__(pm.model, pm.reaction_model)
         self.moment_v = [self.idx_v(name) for name in JOINTS]
-        self.slider_v = [self.idx_v(f"{name}_slider", rows=2) for name in JOINTS]  # (7, 2)
+        self.slider_v = [self.xy_v(f"{name}_slider") for name in JOINTS]  # (7, 2)
         self.plain_v = [pm.idx_v(name) for name in JOINTS]
 
 

@@ -60,7 +60,7 @@ class LoopKinematics:
                       *(d.extract() for d in self.cdata))
         self.accelerometers = BatchRNEA(pm.model, pm.accelerometer_model)
         # per loop: the x, y columns of its crank pin's and its spindle's accelerometers
-        self.accelerometer_v = {side: [self.accelerometers.idx_v(f"{point}_a", rows=2) for point in points]
+        self.accelerometer_v = {side: [self.accelerometers.xy_v(f"{point}_a") for point in points]
                                 for side, points in LOOP_POINTS.items()}
 
     def absolute_angles(self, q: np.ndarray) -> np.ndarray:
