@@ -20,4 +20,5 @@ def test_chunked_solution_equals_the_one_piece_solution_and_reports_progress(def
     assert calls == [(500, 1441), (1000, 1441), (1441, 1441)]
     assert chunked.solver == whole.solver == solver
     for name in COLUMNS:
+        # measured: equal to the bit; 1e-12 leaves BLAS free to block products by chunk size
         np.testing.assert_allclose(chunked[name], whole[name], rtol=0, atol=1e-12, err_msg=name)
