@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .linkage import CRANK, LEG_BODIES, Linkage
-from .points import SegmentTerms, leg_points
+from .points import SIDE, Points
 from .result import ANGLE_NAMES, JOINT_BODIES, JOINT_NAMES, Result
 
 
@@ -24,11 +24,10 @@ def energy_rate(linkage: Linkage, result: Result) -> np.ndarray:
     Σ_b m_b v_b·a_b + I_b ω_b α_b + m_b g v_b,y (the crank's centre of mass is on its axis)."""
     phi, dphi, ddphi = result.angles(), result.angles("d"), result.angles("dd")
     rate = linkage.I[CRANK] * dphi[:, CRANK] * ddphi[:, CRANK]
-    terms = SegmentTerms(phi, dphi, ddphi)
+    points = Points(linkage, phi, dphi, ddphi)
     for side, bodies in LEG_BODIES.items():
-        points = leg_points(linkage, side, terms)
         for body, name in zip(bodies, ("com_thigh", "com_shank", "com_foot")):
-            p = points[name]
+            p = points[f"{name}_{SIDE[side]}"]
             rate = rate + linkage.m[body] * (np.einsum("ni,ni->n", p.v, p.a) + linkage.g * p.v[:, 1])
             rate = rate + linkage.I[body] * dphi[:, body] * ddphi[:, body]
     return rate

@@ -1,10 +1,13 @@
-"""Positions, velocities and accelerations of the joints and centres of mass.
+"""Positions, velocities and accelerations of the joints, centres of mass and pedal spindles.
 
 Angles are absolute, clockwise from the upward vertical, with ``e(φ) = (sin φ, cos φ)``
 (CONVENTIONS.md). Angle arrays ``phi`` have shape (N, 8), one column per body (column 0, the
 ground, is zero), so ``phi[:, 4]`` is theta4; ``dphi`` and ``ddphi`` are their rates.
-A point ``p = H + Σ l_k e(φ_k)``, built segment by segment down the leg, has ``ṗ = Σ l_k e'(φ_k) φ̇_k`` and
-``p̈ = Σ l_k (e'(φ_k) φ̈_k − e(φ_k) φ̇_k²)``, with ``e'(φ) = (cos φ, −sin φ)``.
+
+Every point is a ground point plus lengths along the bodies on its path from the ground:
+``p_k = o_k + Σ_b W_kb e(φ_b)``, so ``ṗ_k = Σ_b W_kb e'(φ_b) φ̇_b`` and
+``p̈_k = Σ_b W_kb (e'(φ_b) φ̈_b − e(φ_b) φ̇_b²)``, with ``e'(φ) = (cos φ, −sin φ)``: one matrix
+product with the path weights W gives every point at every frame.
 """
 
 from __future__ import annotations
@@ -15,6 +18,8 @@ import numpy as np
 
 from .linkage import CRANK, CRANK_SIGN, LEG_BODIES, Linkage
 
+SIDE = {"right": "R", "left": "L"}
+
 
 class PointKinematics(NamedTuple):
     """Position [m], velocity [m/s] and acceleration [m/s²], each (N, 2)."""
@@ -24,55 +29,56 @@ class PointKinematics(NamedTuple):
     a: np.ndarray
 
 
-def unit(phi: np.ndarray) -> np.ndarray:
-    """e(φ) = (sin φ, cos φ), shape (..., 2)."""
-    return np.stack((np.sin(phi), np.cos(phi)), axis=-1)
-
-
-class SegmentTerms:
-    """The unit vectors of every body, computed once: e(φ), e'(φ), and the rate products that
-    a term l·e(φ_b) adds to a point's velocity (l e' φ̇) and acceleration (l (e' φ̈ − e φ̇²))."""
-
-    def __init__(self, phi, dphi, ddphi):
-        s, c = np.sin(phi), np.cos(phi)
-        self.e, ep = np.stack((s, c), axis=-1), np.stack((c, -s), axis=-1)  # (N, 8, 2)
-        w = dphi[..., None]
-        self.ev = ep * w
-        self.ea = ep * ddphi[..., None] - self.e * w**2
-
-    def fixed(self, origin) -> PointKinematics:
-        """A point of the ground [m]."""
-        n = self.e.shape[0]
-        still = np.zeros((n, 2))
-        return PointKinematics(np.broadcast_to(np.asarray(origin, dtype=float), (n, 2)), still, still)
-
-    def along(self, start: PointKinematics, body: int, length: float) -> PointKinematics:
-        """The point `length` [m] along body `body` from the point `start`: start + l e(φ)."""
-        return PointKinematics(start.p + length * self.e[:, body], start.v + length * self.ev[:, body],
-                               start.a + length * self.ea[:, body])
-
-
-def crank_pin(linkage: Linkage, side: str, terms: SegmentTerms) -> PointKinematics:
-    """The pedal spindle as a point of the crank: ±(L1/2) e(q1)."""
-    half = CRANK_SIGN[side] * 0.5 * linkage.L[CRANK]
-    return terms.along(terms.fixed((0.0, 0.0)), CRANK, half)
-
-
-def leg_points(linkage: Linkage, side: str, terms: SegmentTerms) -> dict[str, PointKinematics]:
-    """Hip, knee, ankle, spindle and the three centres of mass of one leg, down from the hip."""
-    thigh, shank, foot = LEG_BODIES[side]
+def point_paths(linkage: Linkage) -> dict[str, tuple[np.ndarray, dict[int, float]]]:
+    """Each point's ground origin o [m] and path {body: length along it [m]}: the crank axis,
+    each crank pin, and down each leg from its hip the knee, ankle, spindle and centres of mass."""
     L, d = linkage.L, linkage.d
-    hip = terms.fixed(linkage.hip)
-    knee = terms.along(hip, thigh, L[thigh])
-    ankle = terms.along(knee, shank, L[shank])
-    return {
-        "hip": hip, "knee": knee, "ankle": ankle, "spindle": terms.along(ankle, foot, L[foot]),
-        "com_thigh": terms.along(hip, thigh, d[thigh]),
-        "com_shank": terms.along(knee, shank, d[shank]),
-        "com_foot": terms.along(ankle, foot, d[foot]),
-    }
+    paths = {"crank_axis": (np.zeros(2), {})}
+    for side, (thigh, shank, foot) in LEG_BODIES.items():
+        s = SIDE[side]
+        paths[f"pin_{s}"] = (np.zeros(2), {CRANK: CRANK_SIGN[side] * 0.5 * L[CRANK]})
+        down = {}  # the path so far, joint by joint
+        paths[f"hip_{s}"] = (linkage.hip, {})
+        for body, joint, com in ((thigh, "knee", "com_thigh"), (shank, "ankle", "com_shank"),
+                                 (foot, "spindle", "com_foot")):
+            paths[f"{com}_{s}"] = (linkage.hip, {**down, body: d[body]})
+            down = {**down, body: L[body]}
+            paths[f"{joint}_{s}"] = (linkage.hip, down)
+    return paths
+
+
+class Points:
+    """Every point of point_paths at N frames: ``points["knee_R"]`` is a PointKinematics of
+    (N, 2) arrays; ``points.p``, ``points.v``, ``points.a`` are (K, 2, N), x then y rows, in
+    the order of ``points.index``."""
+
+    def __init__(self, linkage: Linkage, phi, dphi, ddphi):
+        paths = point_paths(linkage)
+        self.index = {name: k for k, name in enumerate(paths)}
+        weights = np.zeros((len(paths), 8))
+        origins = np.zeros((len(paths), 2, 1))
+        for k, (origin, path) in enumerate(paths.values()):
+            origins[k, :, 0] = origin
+            for body, length in path.items():
+                weights[k, body] = length
+        s, c = np.sin(phi.T), np.cos(phi.T)  # (8, N)
+        w, alpha = dphi.T, ddphi.T
+        terms = np.empty((8, 3, 2, phi.shape[0]))  # body, (e, ė, ë), (x, y), frame
+        terms[:, 0, 0], terms[:, 0, 1] = s, c
+        terms[:, 1, 0], terms[:, 1, 1] = c * w, -s * w
+        terms[:, 2, 0], terms[:, 2, 1] = c * alpha - s * w**2, -s * alpha - c * w**2
+        pva = (weights @ terms.reshape(8, -1)).reshape(len(paths), 3, 2, -1)
+        self.p, self.v, self.a = pva[:, 0] + origins, pva[:, 1], pva[:, 2]
+
+    def __getitem__(self, name: str) -> PointKinematics:
+        k = self.index[name]
+        return PointKinematics(self.p[k].T, self.v[k].T, self.a[k].T)
+
+    def rows(self, names) -> list[int]:
+        """Indices of `names` into the (K, 2, N) arrays."""
+        return [self.index[name] for name in names]
 
 
 def cross(r: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """z component of r × f for (N, 2) arrays."""
-    return r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]
+    """z component of r × f, x and y along the second-to-last axis: (..., 2, N) arrays."""
+    return r[..., 0, :] * f[..., 1, :] - r[..., 1, :] * f[..., 0, :]

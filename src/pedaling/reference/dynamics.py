@@ -1,4 +1,4 @@
-"""The paper's Newton-Euler inverse dynamics (section 2.3, eqs. 16-18), per frame.
+"""The paper's Newton-Euler inverse dynamics (section 2.3, eqs. 16-18), all frames at once.
 
 Step 2: centre-of-mass accelerations from the kinematics. Step 4: the 14×14 force system
 (Σ Fx, Σ Fy = m a for bodies 1..7, eqs. 16-17). Step 5: the 7×7 moment system about each
@@ -10,6 +10,9 @@ R7 (left hip), R67 (left knee), x components then y. (The paper lists R37 and R6
 3 joins the left shank 6, and the left hip joins ground and the left thigh 7.) Each R is the
 force of the proximal body on the distal body, as in CONVENTIONS; the moment unknowns M1, M24,
 M36, M45, M5, M7, M67 follow the same order and sign (proximal on distal, counter-clockwise).
+
+Arrays here are (rows, 2, N): a row per body, joint or point, x and y, then the frames, so
+that each system is one matrix product over all frames.
 """
 
 from __future__ import annotations
@@ -17,15 +20,22 @@ from __future__ import annotations
 import numpy as np
 
 from ..linkage import CRANK, FOOT_L, FOOT_R, GROUND, SHANK_L, SHANK_R, THIGH_L, THIGH_R, Linkage
-from ..points import PointKinematics, SegmentTerms, cross, crank_pin, leg_points
+from ..points import Points, cross
 
-# (proximal, distal) body of each joint, in the unknowns' order.
+# (proximal, distal) body of each joint, in the unknowns' order, and the point each sits at.
 JOINTS = (
     ("R1", GROUND, CRANK), ("R24", SHANK_R, FOOT_R), ("R36", SHANK_L, FOOT_L),
     ("R45", THIGH_R, SHANK_R), ("R5", GROUND, THIGH_R), ("R7", GROUND, THIGH_L),
     ("R67", THIGH_L, SHANK_L),
 )
+JOINT_POINTS = ("crank_axis", "ankle_R", "ankle_L", "knee_R", "hip_R", "hip_L", "knee_L")
 BODIES = (CRANK, FOOT_R, FOOT_L, SHANK_R, THIGH_R, SHANK_L, THIGH_L)  # equation rows
+COM_POINTS = ("crank_axis", "com_foot_R", "com_foot_L", "com_shank_R", "com_thigh_R",
+              "com_shank_L", "com_thigh_L")  # the crank's centre of mass is on its axis
+# The pedal forces as external forces: (body, point, side 0 right / 1 left, sign). The foot
+# pushes its pedal with F (on the crank at its pin) and the pedal pushes back (−F on the foot).
+EXTERNAL = ((CRANK, "pin_R", 0, 1.0), (CRANK, "pin_L", 1, 1.0),
+            (FOOT_R, "spindle_R", 0, -1.0), (FOOT_L, "spindle_L", 1, -1.0))
 
 
 def incidence() -> np.ndarray:
@@ -43,26 +53,14 @@ def incidence() -> np.ndarray:
 # in one product (five times faster than a solve with N right-hand sides, same digits).
 A_INV = np.linalg.inv(incidence())
 SYSTEM14_INV = np.kron(np.eye(2), A_INV)  # [A 0; 0 A]⁻¹
-
-
-def body_points(lk: Linkage, phi, dphi, ddphi):
-    """Centres of mass of bodies 1..7 and the position of each joint, as PointKinematics."""
-    terms = SegmentTerms(phi, dphi, ddphi)
-    right, left = leg_points(lk, "right", terms), leg_points(lk, "left", terms)
-    still = np.zeros((phi.shape[0], 2))
-    zero = PointKinematics(still, still, still)  # the crank's centre of mass, on its axis
-    com = {
-        CRANK: zero, FOOT_R: right["com_foot"], FOOT_L: left["com_foot"],
-        SHANK_R: right["com_shank"], THIGH_R: right["com_thigh"],
-        SHANK_L: left["com_shank"], THIGH_L: left["com_thigh"],
-    }
-    joint_at = {
-        "R1": zero.p, "R24": right["ankle"].p, "R36": left["ankle"].p, "R45": right["knee"].p,
-        "R5": right["hip"].p, "R7": left["hip"].p, "R67": left["knee"].p,
-    }
-    pins = {"right": crank_pin(lk, "right", terms).p, "left": crank_pin(lk, "left", terms).p}
-    spindles = {"right": right["spindle"].p, "left": left["spindle"].p}
-    return com, joint_at, pins, spindles
+# Eq. 18's sum over the nonzero entries of A, the (body row, joint) pairs: the cross product
+# of each pair, then PAIR_SUM (7 × pairs) adds them into their rows with A's signs.
+PAIR_ROW, PAIR_JOINT = np.nonzero(incidence())
+PAIR_SUM = np.zeros((7, len(PAIR_ROW)))
+PAIR_SUM[PAIR_ROW, np.arange(len(PAIR_ROW))] = incidence()[PAIR_ROW, PAIR_JOINT]
+EXTERNAL_ROW = [BODIES.index(body) for body, _, _, _ in EXTERNAL]
+EXTERNAL_SUM = np.zeros((7, len(EXTERNAL)))
+EXTERNAL_SUM[EXTERNAL_ROW, np.arange(len(EXTERNAL))] = 1.0
 
 
 def inverse_dynamics(lk: Linkage, phi, dphi, ddphi, pedal_forces):
@@ -70,36 +68,25 @@ def inverse_dynamics(lk: Linkage, phi, dphi, ddphi, pedal_forces):
 
     `pedal_forces` (N, 4) = Fx_R, Fy_R, Fx_L, Fy_L, the force of each foot on its pedal.
     """
-    n = phi.shape[0]
-    com, joint_at, pins, spindles = body_points(lk, phi, dphi, ddphi)
-    F = {"right": pedal_forces[:, 0:2], "left": pedal_forces[:, 2:4]}
-    gravity = np.array([0.0, -lk.g])
-    # External (pedal) forces and their points of application, per body.
-    external = {CRANK: [(F["right"], pins["right"]), (F["left"], pins["left"])],
-                FOOT_R: [(-F["right"], spindles["right"])], FOOT_L: [(-F["left"], spindles["left"])]}
+    points = Points(lk, phi, dphi, ddphi)
+    com = points.rows(COM_POINTS)
+    c, a = points.p[com], points.a[com]  # (7 bodies, 2, N)
+    joint_at = points.p[points.rows(JOINT_POINTS)]  # (7 joints, 2, N)
+    sides = pedal_forces.T.reshape(2, 2, -1)  # (side, x/y, N)
+    f_ext = np.stack([sign * sides[side] for _, _, side, sign in EXTERNAL])  # (4, 2, N)
+    r_ext = points.p[points.rows([point for _, point, _, _ in EXTERNAL])]
+    gravity = np.array([0.0, -lk.g])[:, None]
+    mass, inertia = lk.m[list(BODIES)], lk.I[list(BODIES)]
 
-    A = incidence()
     # Step 4, eqs. 16-17: [A 0; 0 A] {Rx; Ry} = {m(ẍ) − Σ F_ext,x; m(ÿ + g) − Σ F_ext,y}
-    rhs14 = np.zeros((n, 14))
-    for row, body in enumerate(BODIES):
-        m_a = lk.m[body] * (com[body].a - gravity)
-        ext = sum((f for f, _ in external.get(body, [])), np.zeros((n, 2)))
-        rhs14[:, row] = m_a[:, 0] - ext[:, 0]
-        rhs14[:, 7 + row] = m_a[:, 1] - ext[:, 1]
-    solution = rhs14 @ SYSTEM14_INV.T
-    R = np.stack((solution[:, :7], solution[:, 7:]), axis=-1)  # (N, 7, 2)
+    external = (EXTERNAL_SUM @ f_ext.reshape(len(EXTERNAL), -1)).reshape(7, 2, -1)  # Σ F_ext per body
+    rhs = mass[:, None, None] * (a - gravity) - external
+    R = (SYSTEM14_INV @ rhs.transpose(1, 0, 2).reshape(14, -1)).reshape(2, 7, -1).transpose(1, 0, 2)
 
     # Step 5, eq. 18: A {M} = I α − Σ_j A_bj (r_j − c_b) × R_j − Σ (r_ext − c_b) × F_ext
-    rhs7 = np.zeros((n, 7))
-    for row, body in enumerate(BODIES):
-        c = com[body].p
-        alpha = -ddphi[:, body]  # ω = −φ̇ about +z (clockwise angles)
-        moment = np.zeros(n)
-        for j, (name, _, _) in enumerate(JOINTS):
-            if A[row, j] != 0.0:
-                moment += A[row, j] * cross(joint_at[name] - c, R[:, j])
-        for f, point in external.get(body, []):
-            moment += cross(point - c, f)
-        rhs7[:, row] = lk.I[body] * alpha - moment
-    M = rhs7 @ A_INV.T
-    return R, M
+    alpha = -ddphi[:, list(BODIES)].T  # ω = −φ̇ about +z (clockwise angles)
+    joint_moments = PAIR_SUM @ cross(joint_at[PAIR_JOINT] - c[PAIR_ROW], R[PAIR_JOINT])
+    external_moments = EXTERNAL_SUM @ cross(r_ext - c[EXTERNAL_ROW], f_ext)
+    rhs7 = inertia[:, None] * alpha - joint_moments - external_moments
+    M = A_INV @ rhs7
+    return R.transpose(2, 0, 1), M.T

@@ -27,70 +27,69 @@ MAX_ITERATIONS = 30
 def loop_functions(lk: Linkage, q, theta):
     """f1..f4 [m] (eqs. 1-4), shape (N, 4)."""
     L, D1, D2 = lk.L, lk.D1, lk.D2
-    q1, q2, q3 = q.T
-    t4, t5, t6, t7 = theta.T
-    return np.column_stack((
-        +(L[1] / 2) * np.sin(q1) - L[2] * np.sin(q2) - L[4] * np.sin(t4) - L[5] * np.sin(t5) + D2,  # eq. 1
-        +(L[1] / 2) * np.cos(q1) - L[2] * np.cos(q2) - L[4] * np.cos(t4) - L[5] * np.cos(t5) - D1,  # eq. 2
-        -(L[1] / 2) * np.sin(q1) - L[3] * np.sin(q3) - L[6] * np.sin(t6) - L[7] * np.sin(t7) + D2,  # eq. 3
-        -(L[1] / 2) * np.cos(q1) - L[3] * np.cos(q3) - L[6] * np.cos(t6) - L[7] * np.cos(t7) - D1,  # eq. 4
-    ))
+    (s1, s2, s3), (c1, c2, c3) = np.sin(q).T, np.cos(q).T
+    (s4, s5, s6, s7), (c4, c5, c6, c7) = np.sin(theta).T, np.cos(theta).T
+    f = np.empty((q.shape[0], 4))
+    f[:, 0] = +(L[1] / 2) * s1 - L[2] * s2 - L[4] * s4 - L[5] * s5 + D2  # eq. 1
+    f[:, 1] = +(L[1] / 2) * c1 - L[2] * c2 - L[4] * c4 - L[5] * c5 - D1  # eq. 2
+    f[:, 2] = -(L[1] / 2) * s1 - L[3] * s3 - L[6] * s6 - L[7] * s7 + D2  # eq. 3
+    f[:, 3] = -(L[1] / 2) * c1 - L[3] * c3 - L[6] * c6 - L[7] * c7 - D1  # eq. 4
+    return f
 
 
-def _theta_lengths(lk: Linkage) -> np.ndarray:
-    return lk.L[[4, 5, 6, 7]]
+# Flat indices into a (4, 4) matrix of each θ column's f_x entry, then its f_y entry: right leg
+# rows and columns 0-1 (f1, f2; theta4, theta5), left leg 2-3 (f3, f4; theta6, theta7).
+_X_ENTRIES = np.array([0 * 4 + 0, 0 * 4 + 1, 2 * 4 + 2, 2 * 4 + 3])
+_Y_ENTRIES = _X_ENTRIES + 4
 
 
-def _leg_rows():
-    """Row of f_x and f_y for each θ column (right leg rows 0-1, left 2-3)."""
-    return np.array([0, 0, 2, 2]), np.array([1, 1, 3, 3])
+def _leg_blocks(lk: Linkage, theta, x_entries, y_entries):
+    """(N, 4, 4) with one 2×2 block per leg, the shape of J: column k (θ_k) holds
+    `x_entries`(L_k, θ_k) in its leg's f_x row and `y_entries`(L_k, θ_k) in its f_y row."""
+    lengths = lk.L[[4, 5, 6, 7]]
+    out = np.zeros((theta.shape[0], 16))
+    out[:, _X_ENTRIES], out[:, _Y_ENTRIES] = x_entries(lengths, theta), y_entries(lengths, theta)
+    return out.reshape(-1, 4, 4)
 
 
 def jacobian_J(lk: Linkage, theta):
-    """J = ∂f/∂θ (eq. 10), shape (N, 4, 4)."""
-    n, lengths = theta.shape[0], _theta_lengths(lk)
-    rx, ry = _leg_rows()
-    J = np.zeros((n, 4, 4))
-    cols = np.arange(4)
-    J[:, rx, cols] = -lengths * np.cos(theta)
-    J[:, ry, cols] = +lengths * np.sin(theta)
-    return J
+    """J = ∂f/∂θ (eq. 10), shape (N, 4, 4): ∂f_x/∂θ_k = −L_k cos θ_k, ∂f_y/∂θ_k = L_k sin θ_k."""
+    return _leg_blocks(lk, theta, lambda l, t: -l * np.cos(t), lambda l, t: l * np.sin(t))
 
 
 def jacobian_B(lk: Linkage, q):
     """B = ∂f/∂q (eq. 10), shape (N, 4, 3)."""
     L = lk.L
-    q1, q2, q3 = q.T
+    (s1, s2, s3), (c1, c2, c3) = np.sin(q).T, np.cos(q).T
     B = np.zeros((q.shape[0], 4, 3))
-    B[:, 0, 0], B[:, 1, 0] = (L[1] / 2) * np.cos(q1), -(L[1] / 2) * np.sin(q1)
-    B[:, 2, 0], B[:, 3, 0] = -(L[1] / 2) * np.cos(q1), (L[1] / 2) * np.sin(q1)
-    B[:, 0, 1], B[:, 1, 1] = -L[2] * np.cos(q2), L[2] * np.sin(q2)
-    B[:, 2, 2], B[:, 3, 2] = -L[3] * np.cos(q3), L[3] * np.sin(q3)
+    B[:, 0, 0], B[:, 1, 0] = (L[1] / 2) * c1, -(L[1] / 2) * s1
+    B[:, 2, 0], B[:, 3, 0] = -(L[1] / 2) * c1, (L[1] / 2) * s1
+    B[:, 0, 1], B[:, 1, 1] = -L[2] * c2, L[2] * s2
+    B[:, 2, 2], B[:, 3, 2] = -L[3] * c3, L[3] * s3
     return B
 
 
 def dB_dq(lk: Linkage, q):
-    """∂B/∂q_i for i = 1, 2, 3, shape (N, 3, 4, 3) (index 1 is i)."""
+    """∂B_rj/∂q_i, shape (N, 4, 3, 3) indexed [r, i, j]: column j of B depends on q_j only,
+    so only i = j is nonzero."""
     L = lk.L
-    q1, q2, q3 = q.T
-    dB = np.zeros((q.shape[0], 3, 4, 3))
+    (s1, s2, s3), (c1, c2, c3) = np.sin(q).T, np.cos(q).T
     h = L[1] / 2
-    dB[:, 0, :, 0] = np.column_stack((-h * np.sin(q1), -h * np.cos(q1), h * np.sin(q1), h * np.cos(q1)))
-    dB[:, 1, 0, 1], dB[:, 1, 1, 1] = L[2] * np.sin(q2), L[2] * np.cos(q2)
-    dB[:, 2, 2, 2], dB[:, 2, 3, 2] = L[3] * np.sin(q3), L[3] * np.cos(q3)
+    dB = np.zeros((q.shape[0], 4, 3, 3))
+    dB[:, 0, 0, 0], dB[:, 1, 0, 0], dB[:, 2, 0, 0], dB[:, 3, 0, 0] = -h * s1, -h * c1, h * s1, h * c1
+    dB[:, 0, 1, 1], dB[:, 1, 1, 1] = L[2] * s2, L[2] * c2
+    dB[:, 2, 2, 2], dB[:, 3, 2, 2] = L[3] * s3, L[3] * c3
     return dB
 
 
-def dJ_dq(lk: Linkage, theta, K):
-    """dJ/dq_i = Σ_k (∂J/∂θ_k) K_ki, shape (N, 3, 4, 4): ∂J/∂θ_k changes column k only."""
-    n, lengths = theta.shape[0], _theta_lengths(lk)
-    rx, ry = _leg_rows()
-    cols = np.arange(4)
-    dJ = np.zeros((n, 3, 4, 4))
-    # column k of dJ/dq_i is (L_k sin θ_k, L_k cos θ_k) K_ki on that leg's two rows
-    dJ[:, :, rx, cols] = (lengths * np.sin(theta))[:, None, :] * K.transpose(0, 2, 1)
-    dJ[:, :, ry, cols] = (lengths * np.cos(theta))[:, None, :] * K.transpose(0, 2, 1)
-    return dJ
+def dJ_dq_K(lk: Linkage, theta, K):
+    """(dJ/dq_i) K, shape (N, 4, 3, 3) indexed [r, i, j]. dJ/dq_i = Σ_k (∂J/∂θ_k) K_ki, and
+    ∂J/∂θ_k changes column k only, by D_·k = (L_k sin θ_k, L_k cos θ_k) on its leg's rows, so
+    ((dJ/dq_i) K)_rj = Σ_k D_rk K_ki K_kj: D times the products K_ki K_kj."""
+    n = theta.shape[0]
+    D = _leg_blocks(lk, theta, lambda l, t: l * np.sin(t), lambda l, t: l * np.cos(t))
+    KK = K[:, :, :, None] @ K[:, :, None, :]  # (N, 4, 3, 3): [k, i, j] = K_ki K_kj
+    return (D @ KK.reshape(n, 4, 9)).reshape(n, 4, 3, 3)
 
 
 def newton_raphson(lk: Linkage, q, theta0, tol=TOLERANCE, max_iterations=MAX_ITERATIONS):
@@ -133,9 +132,11 @@ def velocity_coefficients(J_inv, B):
 
 
 def L_matrices(lk: Linkage, q, theta, J_inv, K):
-    """L_i = ∂K/∂q_i = −J⁻¹ (∂B/∂q_i + (dJ/dq_i) K) (eqs. 14-15), shape (N, 3, 4, 3)."""
-    bracket = dB_dq(lk, q) + dJ_dq(lk, theta, K) @ K[:, None]
-    return -J_inv[:, None] @ bracket
+    """L_i = ∂K/∂q_i = −J⁻¹ (∂B/∂q_i + (dJ/dq_i) K) (eqs. 14-15), shape (N, 3, 4, 3) (index 1
+    is i). The brackets of all three i are one (4, 9) matrix per frame, [r, (i, j)]."""
+    n = q.shape[0]
+    bracket = (dB_dq(lk, q) + dJ_dq_K(lk, theta, K)).reshape(n, 4, 9)
+    return -(J_inv @ bracket).reshape(n, 4, 3, 3).transpose(0, 2, 1, 3)
 
 
 def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
