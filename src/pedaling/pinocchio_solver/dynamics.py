@@ -49,20 +49,18 @@ class ReactionRNEA(BatchRNEA):
 def moments_and_reactions(rnea: ReactionRNEA, Q, V, A, Jc, phi, pedal_forces):
     """Per CONVENTIONS joint: moments (N,) [N·m] and reaction forces (N, 2) [N], global
     components, proximal on distal. `phi` (N, 8) the body angles [rad] (column 0 the ground,
-    column 1 q1), `pedal_forces` (N, 4) [N]."""
-    tau_all = rnea(Q, V, A)
-    n = len(phi)
-    sides = pedal_forces.reshape(n, 2, 2)  # (frame, side R/L, axis x/y)
+    column 1 q1), `pedal_forces` (N, 4) [N]. (Worked in rows by frames: (·, N) arrays.)"""
+    tau = rnea(Q, V, A).T  # (nv_augmented, N)
+    fx, fy = pedal_forces.T[0::2], pedal_forces.T[1::2]  # (side R/L, N)
     # λ: force on each foot (−F) in its crank pin's frame, turned by −ψ_crank = q1.
-    c, s = np.cos(phi[:, 1:2]), np.sin(phi[:, 1:2])
-    lam = -np.stack((c * sides[..., 0] - s * sides[..., 1], s * sides[..., 0] + c * sides[..., 1]), axis=-1)
-    JcT_lambda = np.einsum("nri,nr->ni", Jc, lam.reshape(n, 4))  # (N, nv)
-    moments = tau_all[:, rnea.moment_v] - JcT_lambda[:, rnea.plain_v]  # (N, 7) in the JOINTS order
+    c, s = np.cos(phi[:, 1]), np.sin(phi[:, 1])
+    lam = np.empty((len(phi), 2, 2))  # (N, side, axis)
+    lam[:, :, 0], lam[:, :, 1] = (-(c * fx - s * fy)).T, (-(s * fx + c * fy)).T
+    JcT_lambda = (lam.reshape(-1, 1, 4) @ Jc)[:, 0].T  # (nv, N)
+    moments = tau[rnea.moment_v] - JcT_lambda[rnea.plain_v]  # (7, N) in the JOINTS order
     # Slider forces from their parents' axes to the global frame, plus the pedal forces passed on.
-    local = tau_all[:, rnea.slider_v]  # (N, 7, 2)
-    psi = -phi[:, PARENT_BODY]  # the parent's turn (counter-clockwise) from the global axes
+    (lx, ly), psi = tau[rnea.slider_v].transpose(1, 0, 2), -phi[:, PARENT_BODY].T  # (7, N) each
     cp, sp = np.cos(psi), np.sin(psi)
-    world = np.stack((cp * local[..., 0] - sp * local[..., 1], sp * local[..., 0] + cp * local[..., 1]), axis=-1)
-    world += PEDAL_SHARE @ sides
-    return ({name: moments[:, k] for k, name in enumerate(JOINTS)},
-            {name: world[:, k] for k, name in enumerate(JOINTS)})
+    world = np.stack((cp * lx - sp * ly + PEDAL_SHARE @ fx, sp * lx + cp * ly + PEDAL_SHARE @ fy), axis=-1)
+    return ({name: moments[k] for k, name in enumerate(JOINTS)},
+            {name: world[k] for k, name in enumerate(JOINTS)})

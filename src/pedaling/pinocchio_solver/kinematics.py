@@ -56,8 +56,9 @@ class LoopKinematics:
         for c in pm.constraints:
             self.constraints.append(pin.ConstraintModel(c))
             self.cdata.append(self.constraints[-1].createData())
-        self.loops = (self.model, self.data, *self.constraints, *self.cdata,
-                      *(d.extract() for d in self.cdata))
+        # The position errors are views into the constraint datas, rewritten by each calc.
+        self.errors = [d.extract().constraint_position_error for d in self.cdata]
+        self.loops = (self.model, self.data, *self.constraints, *self.cdata)
         self.accelerometers = BatchRNEA(pm.model, pm.accelerometer_model)
         # per loop: the x, y columns of its crank pin's and its spindle's accelerometers
         self.accelerometer_v = {side: [self.accelerometers.xy_v(f"{point}_a") for point in points]
@@ -67,22 +68,27 @@ class LoopKinematics:
         """(..., 7): q1, q2, q3, theta4..theta7 [rad] of configuration(s) q (not wrapped)."""
         return np.stack(absolute_from_joint_angles(self.pm.joint_angles(q)), axis=-1)
 
-    def loop_rows(self, q: np.ndarray, error: np.ndarray, jacobian: np.ndarray) -> None:
-        """Both loops at q: their 3-D residuals into `error` (2, 3) [m] and Jacobians into
-        `jacobian` (2 × 3, nv). The z rows are identically zero in this planar model. (Copied
-        out: the constraint datas' arrays are views, overwritten at the next frame.)"""
-        model, data, c0, c1, d0, d1, e0, e1 = self.loops  # the solver's hot path: no lookups
-        pin.computeJointJacobians(model, data, q)  # also places the joints (forward kinematics)
-        c0.calc(model, data, d0)
-        c1.calc(model, data, d1)
-        jacobian[:] = pin.getConstraintsJacobian(model, data, self.constraints, self.cdata)
-        error[0], error[1] = e0.constraint_position_error, e1.constraint_position_error
+    def loop_rows(self, Q: np.ndarray, error: np.ndarray) -> np.ndarray:
+        """Both loops at each of the configurations Q (N, nq): their 3-D residuals into `error`
+        (N, 2, 3) [m], and their Jacobians (N, 2 × 3, nv). The z rows are identically zero in
+        this planar model."""
+        model, data, c0, c1, d0, d1 = self.loops  # the solver's hot path: no lookups
+        (e0, e1), constraints, cdata = self.errors, self.constraints, self.cdata
+        jacobians = []
+        keep = jacobians.append
+        for q, e in zip(Q, error):
+            pin.computeJointJacobians(model, data, q)  # also places the joints (forward kinematics)
+            c0.calc(model, data, d0)
+            c1.calc(model, data, d1)
+            keep(pin.getConstraintsJacobian(model, data, constraints, cdata))  # a new array each call
+            e[0], e[1] = e0, e1  # copied: the views change at the next calc
+        return np.array(jacobians).reshape(len(Q), 6, model.nv)
 
     def constraint_rows(self, q: np.ndarray):
         """In-plane residual c(q) (4,) [m] and Jacobian Jc (4, nv) of both loops, stacked."""
-        error, jacobian = np.empty((2, 3)), np.empty((6, self.model.nv))
-        self.loop_rows(q, error, jacobian)
-        return error[:, :IN_PLANE_ROWS].reshape(4), _in_plane(jacobian)
+        error = np.empty((1, 2, 3))
+        jacobian = self.loop_rows(q[None], error)
+        return error[0, :, :IN_PLANE_ROWS].reshape(4), _in_plane(jacobian[0])
 
     def _residual(self, c, q, q_in):
         return np.concatenate((c, _wrap_pi(self.absolute_angles(q)[:3] - q_in)))
@@ -121,15 +127,13 @@ class LoopKinematics:
         Q = np.array(Q)
         # Residuals and Jacobians of both loops at every frame; Newton-Raphson where the
         # starting configuration does not already close the loops.
-        error, jacobian = np.empty((n, 2, 3)), np.empty((n, 6, self.model.nv))
-        rows = self.loop_rows
-        for q, e, J in zip(Q, error, jacobian):
-            rows(q, e, J)
+        error = np.empty((n, 2, 3))
+        jacobian = self.loop_rows(Q, error)
         angles = self.absolute_angles(Q)
         inputs = _wrap_pi(angles[:, :3] - q_in)
-        for k in np.flatnonzero(np.maximum(np.abs(error).max((1, 2)), np.abs(inputs).max(1)) >= TOLERANCE):
+        for k in _open_frames(error, inputs):
             Q[k] = self.close(Q[k], q_in[k], where=f" at crank angle {angles_deg[k]:g}°")
-            self.loop_rows(Q[k], error[k], jacobian[k])
+            jacobian[k] = self.loop_rows(Q[k:k + 1], error[k:k + 1])[0]
             angles[k] = self.absolute_angles(Q[k])
         Jc = _in_plane(jacobian)
         system = np.concatenate((Jc, np.broadcast_to(self.pm.S, (n, 3, self.model.nv))), axis=1)  # [Jc; S]
@@ -137,6 +141,14 @@ class LoopKinematics:
         rhs = np.concatenate((-self.drift(Q, V, angles), ddq_in), axis=1)
         A = np.linalg.solve(system, rhs[..., None])[..., 0]
         return LoopState(Q, V, A, Jc, angles)
+
+
+def _open_frames(error: np.ndarray, inputs: np.ndarray):
+    """Frames whose loop residuals `error` (N, 2, 3) [m] or input-angle errors `inputs` (N, 3)
+    [rad] reach TOLERANCE: usually none, which one check over all frames tells."""
+    if max(np.abs(error).max(), np.abs(inputs).max()) < TOLERANCE:
+        return ()
+    return np.flatnonzero(np.maximum(np.abs(error).max((1, 2)), np.abs(inputs).max(1)) >= TOLERANCE)
 
 
 def _in_plane(jacobian: np.ndarray) -> np.ndarray:
