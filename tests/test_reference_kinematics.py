@@ -79,8 +79,8 @@ def test_L_matrices_match_central_differences_of_K(cases):
             return velocity_coefficients(np.linalg.inv(jacobian_J(lk, th)), jacobian_B(lk, qq))
 
         theta = _position(lk, q)
-        J_inv = np.linalg.inv(jacobian_J(lk, theta))
-        L = L_matrices(lk, q, theta, J_inv, K_at(q))
+        J = jacobian_J(lk, theta)
+        L = L_matrices(J, np.linalg.inv(J), jacobian_B(lk, q), K_at(q))
         h = 1e-5
         for i in range(3):
             d = np.zeros(3); d[i] = h

@@ -47,27 +47,39 @@ def point_paths(linkage: Linkage) -> dict[str, tuple[np.ndarray, dict[int, float
     return paths
 
 
+_WEIGHTS: dict = {}  # _path_weights by geometry (lengths and hip), for repeated solves
+
+
+def _path_weights(linkage: Linkage):
+    """(index {name: row}, weights W (K, 8) [m], origins o (K, 2, 1) [m]) of point_paths."""
+    key = (linkage.L.tobytes(), linkage.d.tobytes(), linkage.D1, linkage.D2)
+    if key not in _WEIGHTS:
+        paths = point_paths(linkage)
+        weights, origins = np.zeros((len(paths), 8)), np.zeros((len(paths), 2, 1))
+        for k, (origin, path) in enumerate(paths.values()):
+            origins[k, :, 0] = origin
+            for body, length in path.items():
+                weights[k, body] = length
+        if len(_WEIGHTS) >= 256:  # a long sweep: keep the memory bounded
+            _WEIGHTS.clear()
+        _WEIGHTS[key] = ({name: k for k, name in enumerate(paths)}, weights, origins)
+    return _WEIGHTS[key]
+
+
 class Points:
     """Every point of point_paths at N frames: ``points["knee_R"]`` is a PointKinematics of
     (N, 2) arrays; ``points.p``, ``points.v``, ``points.a`` are (K, 2, N), x then y rows, in
     the order of ``points.index``."""
 
     def __init__(self, linkage: Linkage, phi, dphi, ddphi):
-        paths = point_paths(linkage)
-        self.index = {name: k for k, name in enumerate(paths)}
-        weights = np.zeros((len(paths), 8))
-        origins = np.zeros((len(paths), 2, 1))
-        for k, (origin, path) in enumerate(paths.values()):
-            origins[k, :, 0] = origin
-            for body, length in path.items():
-                weights[k, body] = length
+        self.index, weights, origins = _path_weights(linkage)
         s, c = np.sin(phi.T), np.cos(phi.T)  # (8, N)
         w, alpha = dphi.T, ddphi.T
         terms = np.empty((8, 3, 2, phi.shape[0]))  # body, (e, ė, ë), (x, y), frame
         terms[:, 0, 0], terms[:, 0, 1] = s, c
         terms[:, 1, 0], terms[:, 1, 1] = c * w, -s * w
         terms[:, 2, 0], terms[:, 2, 1] = c * alpha - s * w**2, -s * alpha - c * w**2
-        pva = (weights @ terms.reshape(8, -1)).reshape(len(paths), 3, 2, -1)
+        pva = (weights @ terms.reshape(8, -1)).reshape(len(weights), 3, 2, -1)
         self.p, self.v, self.a = pva[:, 0] + origins, pva[:, 1], pva[:, 2]
 
     def __getitem__(self, name: str) -> PointKinematics:

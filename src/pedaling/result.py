@@ -47,8 +47,9 @@ class Result:
         reactions (N, 2), keyed by JOINT_NAMES."""
         cols: dict[str, np.ndarray] = {"crank_angle_deg": np.asarray(crank_angle_deg, float),
                                        "time_s": np.asarray(time_s, float)}
+        wrapped = wrap(phi[:, CRANK + 1:])  # the crank's q1 is kept as given (continuous)
         for body, name in enumerate(ANGLE_NAMES, start=1):
-            cols[name] = phi[:, body] if body == CRANK else wrap(phi[:, body])
+            cols[name] = phi[:, body] if body == CRANK else wrapped[:, body - CRANK - 1]
         for prefix, rates in (("d", dphi), ("dd", ddphi)):
             for body, name in enumerate(ANGLE_NAMES, start=1):
                 cols[prefix + name] = rates[:, body]

@@ -43,18 +43,13 @@ _X_ENTRIES = np.array([0 * 4 + 0, 0 * 4 + 1, 2 * 4 + 2, 2 * 4 + 3])
 _Y_ENTRIES = _X_ENTRIES + 4
 
 
-def _leg_blocks(lk: Linkage, theta, x_entries, y_entries):
-    """(N, 4, 4) with one 2×2 block per leg, the shape of J: column k (θ_k) holds
-    `x_entries`(L_k, θ_k) in its leg's f_x row and `y_entries`(L_k, θ_k) in its f_y row."""
-    lengths = lk.L[[4, 5, 6, 7]]
-    out = np.zeros((theta.shape[0], 16))
-    out[:, _X_ENTRIES], out[:, _Y_ENTRIES] = x_entries(lengths, theta), y_entries(lengths, theta)
-    return out.reshape(-1, 4, 4)
-
-
 def jacobian_J(lk: Linkage, theta):
-    """J = ∂f/∂θ (eq. 10), shape (N, 4, 4): ∂f_x/∂θ_k = −L_k cos θ_k, ∂f_y/∂θ_k = L_k sin θ_k."""
-    return _leg_blocks(lk, theta, lambda l, t: -l * np.cos(t), lambda l, t: l * np.sin(t))
+    """J = ∂f/∂θ (eq. 10), shape (N, 4, 4), one 2×2 block per leg: column k (θ_k) holds
+    ∂f_x/∂θ_k = −L_k cos θ_k and ∂f_y/∂θ_k = L_k sin θ_k in its leg's two rows."""
+    lengths = lk.L[[4, 5, 6, 7]]
+    J = np.zeros((theta.shape[0], 16))
+    J[:, _X_ENTRIES], J[:, _Y_ENTRIES] = -lengths * np.cos(theta), lengths * np.sin(theta)
+    return J.reshape(-1, 4, 4)
 
 
 def jacobian_B(lk: Linkage, q):
@@ -69,27 +64,27 @@ def jacobian_B(lk: Linkage, q):
     return B
 
 
-def dB_dq(lk: Linkage, q):
-    """∂B_rj/∂q_i, shape (N, 4, 3, 3) indexed [r, i, j]: column j of B depends on q_j only,
-    so only i = j is nonzero."""
-    L = lk.L
-    (s1, s2, s3), (c1, c2, c3) = np.sin(q).T, np.cos(q).T
-    h = L[1] / 2
-    dB = np.zeros((q.shape[0], 4, 3, 3))
-    dB[:, 0, 0, 0], dB[:, 1, 0, 0], dB[:, 2, 0, 0], dB[:, 3, 0, 0] = -h * s1, -h * c1, h * s1, h * c1
-    dB[:, 0, 1, 1], dB[:, 1, 1, 1] = L[2] * s2, L[2] * c2
-    dB[:, 2, 2, 2], dB[:, 3, 2, 2] = L[3] * s3, L[3] * c3
+# Each loop function's (f_x, f_y) pair is a sum of terms l (sin φ, cos φ), whose derivative
+# along φ is l (cos φ, −sin φ): differentiating turns a leg's (x, y) row pair (a, b) into
+# (b, −a). So the second derivatives of f are TURN times the first, exactly (no new sines).
+TURN = np.kron(np.eye(2), [[0.0, 1.0], [-1.0, 0.0]])
+
+
+def dB_dq(B):
+    """∂B_rj/∂q_i from B (N, 4, 3), shape (N, 4, 3, 3) indexed [r, i, j]: column j of B
+    depends on q_j only, so only i = j is nonzero, and it is column j of TURN B."""
+    dB = np.zeros((B.shape[0], 4, 3, 3))
+    dB.reshape(-1, 4, 9)[:, :, [0, 4, 8]] = TURN @ B
     return dB
 
 
-def dJ_dq_K(lk: Linkage, theta, K):
-    """(dJ/dq_i) K, shape (N, 4, 3, 3) indexed [r, i, j]. dJ/dq_i = Σ_k (∂J/∂θ_k) K_ki, and
-    ∂J/∂θ_k changes column k only, by D_·k = (L_k sin θ_k, L_k cos θ_k) on its leg's rows, so
-    ((dJ/dq_i) K)_rj = Σ_k D_rk K_ki K_kj: D times the products K_ki K_kj."""
-    n = theta.shape[0]
-    D = _leg_blocks(lk, theta, lambda l, t: l * np.sin(t), lambda l, t: l * np.cos(t))
+def dJ_dq_K(J, K):
+    """(dJ/dq_i) K from J (N, 4, 4) and K, shape (N, 4, 3, 3) indexed [r, i, j].
+    dJ/dq_i = Σ_k (∂J/∂θ_k) K_ki, and ∂J/∂θ_k changes column k only, into column k of
+    D = TURN J, so ((dJ/dq_i) K)_rj = Σ_k D_rk K_ki K_kj: D times the products K_ki K_kj."""
+    n = J.shape[0]
     KK = K[:, :, :, None] @ K[:, :, None, :]  # (N, 4, 3, 3): [k, i, j] = K_ki K_kj
-    return (D @ KK.reshape(n, 4, 9)).reshape(n, 4, 3, 3)
+    return ((TURN @ J) @ KK.reshape(n, 4, 9)).reshape(n, 4, 3, 3)
 
 
 def newton_raphson(lk: Linkage, q, theta0, tol=TOLERANCE, max_iterations=MAX_ITERATIONS):
@@ -100,12 +95,12 @@ def newton_raphson(lk: Linkage, q, theta0, tol=TOLERANCE, max_iterations=MAX_ITE
     theta = np.array(theta0, dtype=float)
     for iteration in range(max_iterations + 1):
         f = loop_functions(lk, q, theta)
-        residual = np.abs(f).max(axis=1)
-        if residual.max() < tol:
+        if np.abs(f).max() < tol:
             return theta, iteration
         if iteration == max_iterations:
             break
         theta -= np.linalg.solve(jacobian_J(lk, theta), f[..., None])[..., 0]
+    residual = np.abs(f).max(axis=1)
     bad = np.flatnonzero(residual >= tol)
     raise ConvergenceError(
         f"Newton-Raphson on the loop equations did not converge at {bad.size} frame(s), first at"
@@ -131,11 +126,11 @@ def velocity_coefficients(J_inv, B):
     return -J_inv @ B
 
 
-def L_matrices(lk: Linkage, q, theta, J_inv, K):
+def L_matrices(J, J_inv, B, K):
     """L_i = ∂K/∂q_i = −J⁻¹ (∂B/∂q_i + (dJ/dq_i) K) (eqs. 14-15), shape (N, 3, 4, 3) (index 1
     is i). The brackets of all three i are one (4, 9) matrix per frame, [r, (i, j)]."""
-    n = q.shape[0]
-    bracket = (dB_dq(lk, q) + dJ_dq_K(lk, theta, K)).reshape(n, 4, 9)
+    n = J.shape[0]
+    bracket = (dB_dq(B) + dJ_dq_K(J, K)).reshape(n, 4, 9)
     return -(J_inv @ bracket).reshape(n, 4, 3, 3).transpose(0, 2, 1, 3)
 
 
@@ -149,11 +144,15 @@ def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
     t6, t7 = assemble_leg(lk, "left", q[:, 0], q[:, 2], angles_deg)
     theta, _ = newton_raphson(lk, q, np.column_stack((t4, t5, t6, t7)))
     theta = wrap(theta)
-    J_inv = inverse_J(jacobian_J(lk, theta))
-    K = velocity_coefficients(J_inv, jacobian_B(lk, q))
+    J, B = jacobian_J(lk, theta), jacobian_B(lk, q)
+    J_inv = inverse_J(J)
+    K = velocity_coefficients(J_inv, B)
     dtheta = (K @ dq[..., None])[..., 0]  # eq. 11
-    L = L_matrices(lk, q, theta, J_inv, K)
-    # eq. 13: θ̈ = Σ_i q̇_i L_i q̇ + K q̈
-    quadratic = np.einsum("nij,ni->nj", np.einsum("nijk,nk->nij", L, dq), dq)  # (L_i q̇) then Σ_i q̇_i
+    L = L_matrices(J, J_inv, B, K)
+    # eq. 13: θ̈ = Σ_i q̇_i L_i q̇ + K q̈, the sum as Σ_ij (L_i)_rj q̇_i q̇_j: L as (4, 9) [r, (i, j)]
+    # per frame times the products q̇_i q̇_j
+    n = q.shape[0]
+    dq_dq = (dq[:, :, None] @ dq[:, None, :]).reshape(n, 9, 1)
+    quadratic = (L.transpose(0, 2, 1, 3).reshape(n, 4, 9) @ dq_dq)[..., 0]
     ddtheta = quadratic + (K @ ddq[..., None])[..., 0]
     return theta, dtheta, ddtheta
