@@ -59,6 +59,8 @@ PAIR_ROW, PAIR_JOINT = np.nonzero(incidence())
 PAIR_SUM = np.zeros((7, len(PAIR_ROW)))
 PAIR_SUM[PAIR_ROW, np.arange(len(PAIR_ROW))] = incidence()[PAIR_ROW, PAIR_JOINT]
 EXTERNAL_ROW = [BODIES.index(body) for body, _, _, _ in EXTERNAL]
+EXTERNAL_SIDE = [side for _, _, side, _ in EXTERNAL]
+EXTERNAL_SIGN = np.array([sign for _, _, _, sign in EXTERNAL])[:, None, None]
 EXTERNAL_SUM = np.zeros((7, len(EXTERNAL)))
 EXTERNAL_SUM[EXTERNAL_ROW, np.arange(len(EXTERNAL))] = 1.0
 
@@ -73,7 +75,7 @@ def inverse_dynamics(lk: Linkage, phi, dphi, ddphi, pedal_forces):
     c, a = points.p[com], points.a[com]  # (7 bodies, 2, N)
     joint_at = points.p[points.rows(JOINT_POINTS)]  # (7 joints, 2, N)
     sides = pedal_forces.T.reshape(2, 2, -1)  # (side, x/y, N)
-    f_ext = np.stack([sign * sides[side] for _, _, side, sign in EXTERNAL])  # (4, 2, N)
+    f_ext = EXTERNAL_SIGN * sides[EXTERNAL_SIDE]  # (4, 2, N)
     r_ext = points.p[points.rows([point for _, point, _, _ in EXTERNAL])]
     gravity = np.array([0.0, -lk.g])[:, None]
     mass, inertia = lk.m[list(BODIES)], lk.I[list(BODIES)]
