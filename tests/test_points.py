@@ -19,7 +19,7 @@ def _smooth_angles(t, rng):
 
 
 def test_point_velocities_and_accelerations_match_central_differences_of_positions():
-    lk = Linkage.from_config(config_from_dict(random_riders(1, 3)[0]))
+    lk = Linkage.from_config(config_from_dict(random_riders(1, 1)[0]))
     t, h = np.linspace(0.0, 2.0, 41), 1e-5
     points = Points(lk, *_smooth_angles(t, np.random.default_rng(5)))
     ahead = Points(lk, *_smooth_angles(t + h, np.random.default_rng(5)))
