@@ -29,6 +29,11 @@ def wrap(angle):
     return np.mod(angle, TWO_PI)
 
 
+def wrap_pi(angle):
+    """Angles (or angle differences) in [−π, π)."""
+    return np.mod(angle + math.pi, TWO_PI) - math.pi
+
+
 def ankle_position(linkage: Linkage, side: str, q1, q_foot):
     """Ankle = ±(L1/2) e(q1) − L_foot e(q_foot) [m], as its x and y (each (N,))."""
     half = CRANK_SIGN[side] * 0.5 * linkage.L[CRANK]
@@ -73,7 +78,7 @@ def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
 
 def knee_flexion(theta_shank, theta_thigh):
     """Knee flexion [rad]: the angle from the thigh's line to the shank's, 0 at full extension."""
-    return np.mod(theta_shank - theta_thigh + math.pi, TWO_PI) - math.pi
+    return wrap_pi(theta_shank - theta_thigh)
 
 
 def leg_jacobian_condition(l_shank, l_thigh, theta_shank, theta_thigh):

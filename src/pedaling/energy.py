@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .linkage import CRANK, LEG_BODIES, Linkage
-from .points import SIDE, Points
+from .linkage import CRANK, LEG_BODIES, SIDE_SUFFIX, Linkage
+from .points import Points
 from .result import ANGLE_NAMES, JOINT_BODIES, JOINT_NAMES, Result
 
 
@@ -27,7 +27,7 @@ def energy_rate(linkage: Linkage, result: Result) -> np.ndarray:
     points = Points(linkage, phi, dphi, ddphi)
     for side, bodies in LEG_BODIES.items():
         for body, name in zip(bodies, ("com_thigh", "com_shank", "com_foot")):
-            p = points[f"{name}_{SIDE[side]}"]
+            p = points[f"{name}_{SIDE_SUFFIX[side]}"]
             rate = rate + linkage.m[body] * (np.einsum("ni,ni->n", p.v, p.a) + linkage.g * p.v[:, 1])
             rate = rate + linkage.I[body] * dphi[:, body] * ddphi[:, body]
     return rate

@@ -17,7 +17,7 @@ GROUND, CRANK, FOOT_R, FOOT_L, SHANK_R, THIGH_R, SHANK_L, THIGH_L = range(8)
 # Per side: the bodies of (thigh, shank, foot) and the sign of the crank arm to its pedal.
 LEG_BODIES = {"right": (THIGH_R, SHANK_R, FOOT_R), "left": (THIGH_L, SHANK_L, FOOT_L)}
 CRANK_SIGN = {"right": 1.0, "left": -1.0}
-BODY_NAMES = ("ground", "crank", "foot_R", "foot_L", "shank_R", "thigh_R", "shank_L", "thigh_L")
+SIDE_SUFFIX = {"right": "R", "left": "L"}  # as in the CONVENTIONS names (knee_R, M_hip_L)
 
 
 @dataclass(frozen=True)

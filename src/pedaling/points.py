@@ -16,9 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .linkage import CRANK, CRANK_SIGN, LEG_BODIES, Linkage
-
-SIDE = {"right": "R", "left": "L"}
+from .linkage import CRANK, CRANK_SIGN, LEG_BODIES, SIDE_SUFFIX, Linkage
 
 
 class PointKinematics(NamedTuple):
@@ -35,7 +33,7 @@ def point_paths(linkage: Linkage) -> dict[str, tuple[np.ndarray, dict[int, float
     L, d = linkage.L, linkage.d
     paths = {"crank_axis": (np.zeros(2), {})}
     for side, (thigh, shank, foot) in LEG_BODIES.items():
-        s = SIDE[side]
+        s = SIDE_SUFFIX[side]
         paths[f"pin_{s}"] = (np.zeros(2), {CRANK: CRANK_SIGN[side] * 0.5 * L[CRANK]})
         down = {}  # the path so far, joint by joint
         paths[f"hip_{s}"] = (linkage.hip, {})

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +38,6 @@ class Result:
 
     columns: dict[str, np.ndarray]
     solver: str = ""
-    extra: dict = field(default_factory=dict)
 
     @classmethod
     def from_solution(cls, crank_angle_deg, time_s, phi, dphi, ddphi, pedal_forces,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..closure import assemble_leg
+from ..closure import assemble_leg, wrap_pi
 from ..config import Config
 from ..linkage import Linkage
 from ..motion import Motion
@@ -41,7 +41,7 @@ class Solver:
         n = len(motion)
         phi, dphi, ddphi = (np.zeros((n, 8)) for _ in range(3))
         phi[:, 1:] = angles
-        phi[:, 1] = q_in[:, 0] + (phi[:, 1] - q_in[:, 0] + np.pi) % (2 * np.pi) - np.pi  # q1 in [0, 2π)
+        phi[:, 1] = q_in[:, 0] + wrap_pi(phi[:, 1] - q_in[:, 0])  # q1 in [0, 2π), as the input
         dphi[:, 1:] = V @ self.pm.S_absolute.T
         ddphi[:, 1:] = A @ self.pm.S_absolute.T
         moments, reactions = moments_and_reactions(self.rnea, Q, V, A, Jc, phi, pedal_forces)

@@ -12,12 +12,12 @@ Frames are looped over only for the constraint Jacobians; the 7×7 solves are ba
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
+from ..closure import wrap_pi
 from ..errors import ConvergenceError
 from .augmented import BatchRNEA
 from .model import IN_PLANE_ROWS, LOOP_POINTS, PedalingModel, absolute_from_joint_angles
@@ -25,10 +25,6 @@ from .model import IN_PLANE_ROWS, LOOP_POINTS, PedalingModel, absolute_from_join
 TOLERANCE = 1e-13  # [m] and [rad]: largest loop residual and input-angle error accepted
 FOOT_COLUMN = {"R": 1, "L": 2}  # each loop's foot angle (q2, q3) among the absolute angles
 MAX_ITERATIONS = 30
-
-
-def _wrap_pi(x):
-    return (x + math.pi) % (2 * math.pi) - math.pi
 
 
 class LoopState(NamedTuple):
@@ -91,7 +87,7 @@ class LoopKinematics:
         return error[0, :, :IN_PLANE_ROWS].reshape(4), _in_plane(jacobian[0])
 
     def _residual(self, c, q, q_in):
-        return np.concatenate((c, _wrap_pi(self.absolute_angles(q)[:3] - q_in)))
+        return np.concatenate((c, wrap_pi(self.absolute_angles(q)[:3] - q_in)))
 
     def close(self, q: np.ndarray, q_in: np.ndarray, where: str = ""):
         """Newton-Raphson from `q` to the closed configuration with inputs `q_in` (3,) [rad]."""
@@ -130,7 +126,7 @@ class LoopKinematics:
         error = np.empty((n, 2, 3))
         jacobian = self.loop_rows(Q, error)
         angles = self.absolute_angles(Q)
-        inputs = _wrap_pi(angles[:, :3] - q_in)
+        inputs = wrap_pi(angles[:, :3] - q_in)
         for k in _open_frames(error, inputs):
             Q[k] = self.close(Q[k], q_in[k], where=f" at crank angle {angles_deg[k]:g}°")
             jacobian[k] = self.loop_rows(Q[k:k + 1], error[k:k + 1])[0]

@@ -15,9 +15,9 @@ VISUAL_LEFT_OFFSET behind the plane (−z), its dynamics stay in the plane z = 0
 from __future__ import annotations
 
 from ..config import Config
+from ..linkage import SIDE_SUFFIX
 
 VISUAL_LEFT_OFFSET = 0.12  # [m] behind the sagittal plane, for the left leg's visuals
-SIDE_SUFFIX = {"right": "R", "left": "L"}
 RADIUS = {"thigh": 0.045, "shank": 0.035, "foot": 0.025}  # [m] visual radii
 
 
