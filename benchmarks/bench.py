@@ -34,7 +34,7 @@ from pedaling.config import config_from_dict  # noqa: E402
 from pedaling.motion import constant_cadence  # noqa: E402
 from pedaling.pinocchio_solver import Solver  # noqa: E402
 from pedaling.reference import solve as reference_solve  # noqa: E402
-from pedaling.solve import make_solver, pedal_forces_for, solve_in_chunks  # noqa: E402
+from pedaling.solving import make_solver, pedal_forces_for, solve_in_chunks  # noqa: E402
 
 
 def timed(fn, repeat):
@@ -115,7 +115,7 @@ def high_water_mib() -> float:
 
 
 def child_trial(config, path, solver) -> None:
-    from pedaling.solve import solve_trial
+    from pedaling.solving import solve_trial
 
     before = high_water_mib()
     start = time.perf_counter()

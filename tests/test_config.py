@@ -1,4 +1,6 @@
-"""Config loading: the CONVENTIONS keys, per-side overrides, and one clear error per mistake."""
+"""Config loading: layered over the embedded default (extends, --set), the CONVENTIONS keys,
+per-side overrides, a rider from stature and mass, and one clear error per mistake naming the
+layer (file or --set) that made it."""
 
 import math
 from pathlib import Path
@@ -6,10 +8,9 @@ from pathlib import Path
 import pytest
 
 import pedaling
-from pedaling.config import DEFAULT_CONFIG, PAPER_FOOT_ANGLE, load_config
+from pedaling.config import DEFAULT_CONFIG, config_from_dict, load_config
 from pedaling.errors import ConfigError
-
-BASE = DEFAULT_CONFIG.read_text()
+from pedaling.template import config_template
 
 
 def _write(tmp_path, text, name="rider.toml") -> Path:
@@ -18,77 +19,128 @@ def _write(tmp_path, text, name="rider.toml") -> Path:
     return path
 
 
-def test_default_config_loads_with_the_paper_foot_curve_and_60_rpm():
-    config = load_config()
-    assert config.motion.cadence_rpm == 60.0 and config.motion.step_deg == 1.0
-    assert config.motion.foot_angle == pytest.approx(PAPER_FOOT_ANGLE, abs=1e-10)
-    assert config.bike.crank_length == 0.170 and config.bike.hip_setback == 0.15
-    assert config.right == config.left
-    assert config.pedal_forces_file is None
+def test_a_one_key_config_changes_that_key_and_keeps_the_default_for_the_rest(tmp_path):
+    default = load_config()
+    config = load_config(_write(tmp_path, "[bike]\nhip_height = 0.69\n"))
+    assert config.bike.hip_height == 0.69
+    assert config.bike.crank_length == default.bike.crank_length and config.right == default.right
+    assert config.motion == default.motion and config.pedal_forces == default.pedal_forces
+
+
+def test_extends_chain_and_set_apply_in_order_and_are_described(tmp_path):
+    base = _write(tmp_path, "[bike]\nhip_height = 0.69\nhip_setback = 0.2\n", "base.toml")
+    top = _write(tmp_path, 'extends = "base.toml"\n[bike]\nhip_setback = 0.21\n')
+    config = load_config(top, ["bike.crank_length=0.165", "right.shank.mass=3.2"])
+    assert (config.bike.hip_height, config.bike.hip_setback, config.bike.crank_length) == (0.69, 0.21, 0.165)
+    assert config.right.shank.mass == 3.2 and config.left.shank.mass == load_config().left.shank.mass
+    assert config.describe() == (f"{top} (extends {base}) with --set bike.crank_length=0.165,"
+                                 " --set right.shank.mass=3.2")
+    assert load_config().describe() == "the embedded default case"
 
 
 def test_side_table_overrides_one_key_and_keeps_the_others(tmp_path):
-    path = _write(tmp_path, BASE + "\n[left.shank]\nlength = 0.45\n")
-    config = load_config(path)
+    config = load_config(_write(tmp_path, "[left.shank]\nlength = 0.45\n"))
     assert config.left.shank.length == 0.45
     assert config.left.shank.mass == config.right.shank.mass
-    assert config.right.shank.length == pytest.approx(0.4403)
+    assert config.right.shank.length == load_config().right.shank.length
 
 
-def test_relative_pedal_force_file_is_taken_from_the_config_folder(tmp_path):
+def test_leg_by_side_code_or_word_and_an_unknown_side_is_an_error(tmp_path):
+    config = load_config(_write(tmp_path, "[left.shank]\nlength = 0.45\n"))
+    assert config.leg("R") is config.leg("right") is config.right
+    assert config.leg("L").shank.length == 0.45 and config.leg("left") is config.left
+    for bad in ("r", "Right", "both", None):
+        with pytest.raises(ValueError, match="unknown side"):
+            config.leg(bad)
+
+
+def test_relative_pedal_force_file_is_taken_from_the_folder_of_the_file_that_names_it(tmp_path):
     (tmp_path / "sub").mkdir()
     (tmp_path / "sub" / "f.csv").write_text("crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L\n")
-    path = _write(tmp_path / "sub", BASE + '\n[pedal_forces]\nfile = "f.csv"\n')
-    assert load_config(path).pedal_forces_file == tmp_path / "sub" / "f.csv"
-
-
-def test_optional_tables_take_their_documented_defaults(tmp_path):
-    text = "\n".join(l for l in BASE.splitlines() if not l.startswith(("cadence_rpm", "step_deg", "foot_angle", "gravity")))
-    config = load_config(_write(tmp_path, text))
-    assert config.motion.cadence_rpm == 60.0 and config.gravity == 9.81
-    assert config.motion.foot_angle == PAPER_FOOT_ANGLE
+    base = _write(tmp_path / "sub", '[pedal_forces]\nfile = "f.csv"\n', "base.toml")
+    top = _write(tmp_path, 'extends = "sub/base.toml"\n')
+    assert load_config(top).pedal_forces_file == tmp_path / "sub" / "f.csv"
+    assert load_config(base).pedal_forces_file == tmp_path / "sub" / "f.csv"
 
 
 BAD = [
-    ("crank_length  = 0.170", "crank_lenght = 0.170", "unknown key 'crank_lenght' (did you mean 'crank_length'?)"),
-    ("[bike]", "[bikes]", "unknown key 'bikes'"),
-    ("mass    = 10.336800", "", "[thigh] missing key 'mass'"),
-    ("mass    = 10.336800", 'mass = "ten"', "expected a number"),
-    ("length  = 0.440300", "length = 0.0", "right shank length = 0.0: must be > 0"),
-    ("mass    = 1.000100", "mass = -1.0", "right foot mass = -1.0: must be > 0"),
-    ("inertia = 0.03860607", "inertia = 0", "right shank inertia = 0.0: must be > 0"),
-    ("com     = 0.172891", "com = 0.5", "right thigh com = 0.5 m lies outside the segment"),
-    ("step_deg    = 1.0", "step_deg = 7.0", "step_deg = 7.0: must divide 360"),
-    ("step_deg    = 1.0", "step_deg = 60", "looks like a cadence in rpm"),
-    ("crank_length  = 0.170", "crank_length = 170", "did you give millimetres? 170.0 mm = 0.17 m"),
-    ("cadence_rpm = 60.0", "cadence_rpm = -10", "cadence_rpm = -10.0: must be >= 0"),
-    ("gravity = 9.81", "gravity = 9.81\nwind = 3", "[environment] unknown key 'wind'"),
-    ("[environment]", '[pedal_forces]\nfile = "nowhere.csv"\n[environment]', "nowhere.csv not found"),
-    ("crank_mass    = 0.0", "crank_mass = -2.0", "crank_mass = -2.0: must not be negative"),
-    ("foot_angle  = [", "foot_angle  = [1.0, ", "expected [A1, A2, A3]"),
+    ("[bike]\ncrank_lenght = 0.170\n", "[bike] unknown key 'crank_lenght' (did you mean 'crank_length'?)"),
+    ("[bikes]\nx = 1\n", "unknown key 'bikes'"),
+    ('[thigh]\nmass = "ten"\n', "[thigh] mass = 'ten': expected a number"),
+    ("[shank]\nlength = 0.0\n", "right shank length = 0.0: must be > 0"),
+    ("[foot]\nmass = -1.0\n", "right foot mass = -1.0: must be > 0"),
+    ("[shank]\ninertia = 0\n", "right shank inertia = 0.0: must be > 0"),
+    ("[thigh]\ncom = 0.5\n", "right thigh com = 0.5 m lies outside the segment"),
+    ("[motion]\nstep_deg = 7.0\n", "step_deg = 7.0: must divide 360"),
+    ("[motion]\nstep_deg = 60\n", "looks like a cadence in rpm"),
+    ("[bike]\ncrank_length = 170\n", "did you give millimetres? 170.0 mm = 0.17 m"),
+    ("[motion]\ncadence_rpm = -10\n", "cadence_rpm = -10.0: must be >= 0"),
+    ("[environment]\nwind = 3\n", "[environment] unknown key 'wind'"),
+    ('[pedal_forces]\nfile = "nowhere.csv"\n', "nowhere.csv not found"),
+    ('[pedal_forces]\nframe = "crank"\n', "[pedal_forces] frame = 'crank': expected one of 'pedal', 'foot'"),
+    ("[bike]\ncrank_mass = -2.0\n", "crank_mass = -2.0: must not be negative"),
+    ("[motion]\nfoot_angle = [1.0, 2.0]\n", "expected [A1, A2, A3]"),
+    ("[rider]\nstature = 1.8\n", "[rider] mass is needed too"),
+    ('extends = "missing.toml"\n', "missing.toml not found"),
+    ("bike = 3\n", "[bike] must be a table, not a value"),
 ]
 
 
-@pytest.mark.parametrize("old,new,message", BAD, ids=[b[2][:30] for b in BAD])
-def test_invalid_config_raises_one_line_error_naming_file_and_key(tmp_path, old, new, message):
-    assert old in BASE
-    path = _write(tmp_path, BASE.replace(old, new, 1))
+@pytest.mark.parametrize("text,message", BAD, ids=[b[1][:30] for b in BAD])
+def test_invalid_config_raises_one_line_error_naming_file_and_key(tmp_path, text, message):
+    path = _write(tmp_path, text)
     with pytest.raises(ConfigError) as info:
         load_config(path)
-    text = str(info.value)
-    assert message in text
-    assert text.startswith(str(path)) and "\n" not in text
+    assert message in str(info.value)
+    assert str(info.value).startswith(str(path)) and "\n" not in str(info.value)
+
+
+def test_a_bad_set_value_is_named_by_its_set(tmp_path):
+    with pytest.raises(ConfigError, match=r"^--set bike.hip_height=-1: \[bike\] hip_height = -1.0: must be > 0"):
+        load_config(None, ["bike.hip_height=-1"])
+    with pytest.raises(ConfigError, match=r"^--set bike.hip_heigt=1: \[bike\] unknown key 'hip_heigt'"):
+        load_config(None, ["bike.hip_heigt=1"])
+    with pytest.raises(ConfigError, match="expected TABLE.KEY=VALUE"):
+        load_config(None, ["hip_height"])
+    assert load_config(None, ["pedal_forces.frame=foot"]).pedal_forces.frame == "foot"
 
 
 def test_unreadable_toml_names_its_line(tmp_path):
-    path = _write(tmp_path, BASE.replace("[motion]", "[motion\n"))
     with pytest.raises(ConfigError, match=r"not valid TOML: .*line \d+"):
-        load_config(path)
+        load_config(_write(tmp_path, "[motion\n"))
 
 
 def test_missing_config_file_is_a_config_error(tmp_path):
     with pytest.raises(ConfigError, match="config file not found"):
         load_config(tmp_path / "nope.toml")
+
+
+def test_extends_cycle_is_an_error(tmp_path):
+    _write(tmp_path, 'extends = "b.toml"\n', "a.toml")
+    _write(tmp_path, 'extends = "a.toml"\n', "b.toml")
+    with pytest.raises(ConfigError, match="extends more than"):
+        load_config(tmp_path / "a.toml")
+
+
+def test_the_init_template_reproduces_the_default_to_the_last_digit(tmp_path):
+    path = _write(tmp_path, config_template(load_config()))
+    assert load_config(path) == load_config()
+    a, b = pedaling.solve(load_config(path), "reference"), pedaling.solve(None, "reference")
+    for name in a.names:
+        assert (a[name] == b[name]).all(), name
+
+
+def test_a_rider_by_stature_and_mass_scales_de_leva_and_segment_keys_still_override(tmp_path):
+    config = load_config(_write(tmp_path, "[rider]\nstature = 1.83\nmass = 82\n[shank]\nmass = 3.9\n"))
+    scale = 1.83 / 1.741
+    assert config.right.thigh.length == pytest.approx(0.4222 * scale, rel=1e-12)
+    assert config.right.thigh.mass == pytest.approx(0.1416 * 82, rel=1e-12)
+    assert config.right.thigh.com == pytest.approx(0.4095 * 0.4222 * scale, rel=1e-12)
+    assert config.right.thigh.inertia == pytest.approx(0.1416 * 82 * (0.329 * 0.4222 * scale) ** 2, rel=1e-12)
+    assert config.right.shank.mass == 3.9 and config.left.shank.length == pytest.approx(0.4403 * scale, rel=1e-12)
+    female = load_config(None, ["rider.stature=1.83", "rider.mass=82", 'rider.sex="female"'])
+    assert female.right.thigh.mass == pytest.approx(0.1478 * 82, rel=1e-12)
+    pedaling.solve(config.with_values({"bike.hip_height": 0.74}), "reference")  # a saddle that fits
 
 
 def test_python_face_of_conventions(tmp_path):
@@ -98,6 +150,17 @@ def test_python_face_of_conventions(tmp_path):
     result.to_csv(tmp_path / "out.csv")
     header = (tmp_path / "out.csv").read_text().splitlines()[0].split(",")
     assert header[:len(pedaling.COLUMNS)] == list(pedaling.COLUMNS)
-    assert header[len(pedaling.COLUMNS):] == [f"P_{j}" for j in ("crank", "hip_R", "knee_R", "ankle_R",
-                                                                "hip_L", "knee_L", "ankle_L")] + ["crank_power"]
+    extra = header[len(pedaling.COLUMNS):]
+    for s in ("R", "L"):
+        for name in (f"hip_flexion_{s}_deg", f"knee_flexion_{s}_deg", f"ankle_dorsiflexion_{s}_deg",
+                     f"knee_compression_{s}", f"knee_shear_{s}", f"ankle_compression_{s}", f"ankle_shear_{s}"):
+            assert name in extra
+    assert [c for c in extra if c.startswith("P_")] == [f"P_{j}" for j in ("crank", "hip_R", "knee_R", "ankle_R",
+                                                                         "hip_L", "knee_L", "ankle_L")]
     assert math.isclose(result["crank_angle_deg"][-1], 360.0)
+    assert repr(result) == f"Result(361 frames, {len(header)} columns, solver='reference')"
+
+
+def test_config_from_dict_lays_a_table_over_the_default():
+    config = config_from_dict({"bike": {"hip_height": 0.7}})
+    assert config.bike.hip_height == 0.7 and config.bike.crank_length == load_config().bike.crank_length

@@ -9,7 +9,6 @@ import pytest
 import pedaling
 from pedaling.config import config_from_dict
 from pedaling.energy import energy_rate, joint_powers
-from pedaling.forces import global_to_pedal_frame
 from pedaling.linkage import Linkage
 from riders import random_riders
 
@@ -105,15 +104,26 @@ def test_summed_joint_power_equals_energy_rate_at_every_frame(default_config, so
                                    rtol=0, atol=1e-9 * max(peak, 1.0))
 
 
-def test_pedal_frame_input_gives_the_same_result_as_global_forces(default_config, tmp_path):
-    base = pedaling.solve(default_config, "reference")
-    fn_r, ft_r = global_to_pedal_frame(base["Fx_R"], base["Fy_R"], base["q2"])
-    fn_l, ft_l = global_to_pedal_frame(base["Fx_L"], base["Fy_L"], base["q3"])
+def _to_frame(fx, fy, phi):
+    """Written here, apart from forces.py: global components into a frame at absolute angle phi."""
+    return fx * np.cos(phi) - fy * np.sin(phi), fx * np.sin(phi) + fy * np.cos(phi)
+
+
+@pytest.mark.parametrize("frame", ["pedal", "foot"])
+def test_pedal_frame_input_gives_the_same_result_as_global_forces(default_config, tmp_path, frame):
+    """Fn, Ft normal and tangential to the pedal platform (q − pedal_offset) or, frame = "foot",
+    to the foot line (q): the same forces as the global components they were made from."""
+    config = default_config.with_values({"pedal_forces.frame": frame})
+    base = pedaling.solve(config, "reference")
+    offset = {s: math.radians(config.leg(s).pedal_offset_deg) if frame == "pedal" else 0.0 for s in "RL"}
+    fn_r, ft_r = _to_frame(base["Fx_R"], base["Fy_R"], base["q2"] - offset["R"])
+    fn_l, ft_l = _to_frame(base["Fx_L"], base["Fy_L"], base["q3"] - offset["L"])
     path = tmp_path / "pedal_frame.csv"
     table = np.column_stack((base["crank_angle_deg"], fn_r, ft_r, fn_l, ft_l))
     np.savetxt(path, table, delimiter=",", header="crank_angle_deg,Fn_R,Ft_R,Fn_L,Ft_L", comments="")
-    again = pedaling.solve(default_config, "reference", forces=path)
+    again = pedaling.solve(config, "reference", forces=path)
     for name in base.names:
+        # measured: up to 3e-13 (the spline through the grid's own samples returns them)
         np.testing.assert_allclose(again[name], base[name], rtol=0, atol=1e-9, err_msg=name)
 
 

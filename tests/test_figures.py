@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+
+import pedaling
 from matplotlib.image import imread
 
 from pedaling.cli import main
@@ -25,14 +27,17 @@ def test_plot_writes_every_figure_as_png_and_pdf(tmp_path, capsys):
 
 def test_compare_trials_overlays_two_configs_and_tabulates_the_difference(tmp_path, capsys):
     higher = tmp_path / "higher.toml"
-    higher.write_text(DEFAULT_CONFIG.read_text().replace("hip_height    = 0.710746", "hip_height = 0.73"))
+    base = pedaling.load_config()
+    higher.write_text(f"[bike]\nhip_height = {base.bike.hip_height + 0.02!r}\n")
     out = tmp_path / "cmp"
     assert main(["compare-trials", str(DEFAULT_CONFIG), str(higher), "--solver", "reference", "--out", str(out)]) == 0
     _opens(out)
-    rows = {line.split(",")[0]: [float(v) for v in line.split(",")[1:]]
-            for line in (out / "metrics.csv").read_text().splitlines()[1:]}
-    a, b, diff = rows["moment_cost_Nm"]
-    assert diff == pytest.approx(b - a) and a != b
+    lines = (out / "metrics.csv").read_text().splitlines()
+    assert lines[0] == "metric,default,higher,higher - default,higher change %"
+    rows = {line.split(",")[0]: [float(v) for v in line.split(",")[1:]] for line in lines[1:]}
+    a, b, diff, pct = rows["moment_cost_Nm"]
+    assert diff == b - a and pct == pytest.approx(100 * (b - a) / a, rel=1e-12) and a != b
+    assert 0 < rows["balance_R_pct"][0] < 100  # a percentage, as everywhere
     # the same pedal forces at the same cadence do the same crank work whatever the saddle
     assert rows["crank_work_J"][2] == pytest.approx(0.0, abs=1e-9)
     assert rows["index_of_effectiveness_R"][2] == pytest.approx(0.0, abs=1e-12)

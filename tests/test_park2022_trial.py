@@ -75,7 +75,7 @@ def periodic_solution(park, config, solver):
     grid = crank_grid(1.0)
     q1 = np.radians(grid)
     omega = 2 * math.pi / SECONDS_PER_REV
-    offset = config.trial.pedal_offset_deg
+    offset = config.leg("R").pedal_offset_deg
     q, dq, ddq, forces = [q1], [np.full_like(q1, omega)], [np.zeros_like(q1)], []
     for shift in (0.0, math.pi):
         own = _own(q1 + shift)

@@ -215,7 +215,7 @@ def test_urdf_inertias_and_frames_match_the_config(default_config):
 
 def test_committed_default_urdf_is_what_the_generator_makes_today(default_config):
     committed = (PROJECT / "models" / "default.urdf").read_text()
-    assert committed == urdf_text(default_config), "regenerate: uv run pedaling urdf --out models/default.urdf"
+    assert committed == urdf_text(default_config, for_export=True), "regenerate: uv run pedaling urdf --out models/default.urdf"
 
 
 def test_compare_command_exits_0_and_lists_every_column():
@@ -223,4 +223,5 @@ def test_compare_command_exits_0_and_lists_every_column():
     assert run.returncode == 0, run.stdout + run.stderr
     for name in pedaling.COLUMNS:
         assert f"\n{name} " in run.stdout
-    assert "all 62 columns within tolerance" in run.stdout  # CONVENTIONS' 54 and 8 powers
+    # CONVENTIONS' 54, 6 joint angles, 8 loads, 8 powers
+    assert f"all {len(pedaling.COLUMNS) + 22} columns within tolerance" in run.stdout

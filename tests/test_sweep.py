@@ -1,4 +1,7 @@
-"""Parameter sweeps: the grid of combinations, skipped unreachable ones, rows equal to direct solves."""
+"""Parameter sweeps: the grid of combinations, a row for every one (skipped ones with their
+reason), rows equal to direct solves, grid values as typed, unknown keys refused before any solve."""
+
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
@@ -7,13 +10,16 @@ import pedaling
 from pedaling.cli import main
 from pedaling.errors import ConfigError
 from pedaling.metrics import cycle_mean, moment_cost
-from pedaling.sweep import SUMMARY_COLUMNS, parse_vary, sweep
+from pedaling.sweep import ROW_METRICS, parse_vary, sweep
 
 
-def test_parse_vary_range_and_list():
+def test_parse_vary_count_step_and_list_round_to_the_typed_precision():
     key, values = parse_vary("bike.hip_height=0.60:0.70:21")
     assert key == "bike.hip_height" and len(values) == 21
-    np.testing.assert_allclose([values[0], values[10], values[20]], [0.60, 0.65, 0.70], atol=1e-15)
+    assert values[:3] == [0.6, 0.605, 0.61] and values[-1] == 0.7
+    assert parse_vary("bike.hip_height=0.60:0.70:11")[1] == [0.6, 0.61, 0.62, 0.63, 0.64, 0.65, 0.66, 0.67,
+                                                             0.68, 0.69, 0.7]
+    assert parse_vary("bike.hip_height=0.60:0.70/0.05")[1] == [0.6, 0.65, 0.7]
     assert parse_vary("right.shank.mass=3,3.5") == ("right.shank.mass", [3.0, 3.5])
 
 
@@ -23,30 +29,36 @@ def test_bad_vary_spec_is_a_config_error(spec):
         parse_vary(spec)
 
 
-def test_sweep_rows_equal_direct_solves_and_unreachable_saddles_are_skipped():
-    outputs = list(sweep(None, ["bike.hip_height=0.70,0.80", "bike.crank_length=0.165,0.175"],
-                         solver="reference", workers=2))
-    assert [tuple(p.values()) for p, _, _ in outputs] == [(0.70, 0.165), (0.70, 0.175), (0.80, 0.165), (0.80, 0.175)]
-    assert [row is None for _, row, _ in outputs] == [False, False, True, True]
-    assert "cannot reach the pedal" in outputs[2][2]
-    point, row, _ = outputs[1]
-    config = pedaling.load_config()
-    from dataclasses import replace
-    config = replace(config, bike=replace(config.bike, hip_height=0.70, crank_length=0.175))
-    result = pedaling.solve(config, "reference")
-    assert set(row) == set(SUMMARY_COLUMNS)
-    assert row["peak_M_knee_R"] == pytest.approx(np.abs(result["M_knee_R"]).max(), rel=1e-12)
-    assert row["mean_M_crank"] == pytest.approx(cycle_mean(result, result["M_crank"]), rel=1e-12)
-    assert row["moment_cost"] == pytest.approx(moment_cost(result), rel=1e-12)
+def test_unknown_sweep_key_is_refused_once_before_any_solve():
+    with pytest.raises(ConfigError, match="unknown key 'hip_heigth'"):
+        sweep(pedaling.load_config(), [parse_vary("bike.hip_heigth=0.6,0.7")])
 
 
-def test_sweep_command_writes_one_row_per_solved_combination(tmp_path, capsys):
+def test_sweep_rows_equal_direct_solves_and_unreachable_saddles_have_a_skipped_row():
+    base = pedaling.load_config()
+    axes = [parse_vary("bike.hip_height=0.70,0.95"), parse_vary("bike.crank_length=0.165,0.175")]
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        table = sweep(base, axes, solver="reference", executor=pool)
+    assert list(zip(table["bike.hip_height"], table["bike.crank_length"])) == [
+        (0.70, 0.165), (0.70, 0.175), (0.95, 0.165), (0.95, 0.175)]
+    assert list(table["status"]) == ["ok", "ok", "skipped", "skipped"]
+    assert "cannot reach the pedal" in table["reason"][2] and np.isnan(table["moment_cost"][2])
+    result = pedaling.solve(base.with_values({"bike.hip_height": 0.70, "bike.crank_length": 0.175}), "reference")
+    row = {name: table[name][1] for name in ROW_METRICS}
+    assert row["peak_extensor_knee_R"] == result["knee_extension_R"].max()
+    assert row["peak_flexor_knee_R"] == result["knee_extension_R"].min() < 0
+    assert row["mean_M_crank"] == cycle_mean(result, result["M_crank"])
+    assert row["moment_cost"] == moment_cost(result)
+    assert row["min_knee_flexion_R_deg"] == result["knee_flexion_R_deg"].min()
+
+
+def test_sweep_command_writes_a_row_for_every_combination(tmp_path, capsys):
     out = tmp_path / "sweep.csv"
-    code = main(["sweep", "--vary", "bike.hip_height=0.66:0.80:3", "--vary", "bike.crank_length=0.17",
-                 "--solver", "reference", "--out", str(out)])
+    code = main(["sweep", "--vary", "bike.hip_height=0.66,0.7,0.98", "--vary", "bike.crank_length=0.17",
+                 "--solver", "reference", "--workers", "1", "--out", str(out)])
     captured = capsys.readouterr()
-    assert code == 0 and "2 combination(s) solved, 1 skipped" in captured.out
-    assert "skipped bike.hip_height=0.8" in captured.err
+    assert code == 0 and "2 of 3 combination(s) solved, 1 skipped" in captured.out
     lines = out.read_text().splitlines()
-    assert lines[0].split(",")[:3] == ["bike.hip_height", "bike.crank_length", "peak_M_crank"]
-    assert len(lines) == 3
+    assert lines[0].split(",")[:4] == ["bike.hip_height", "bike.crank_length", "status", "reason"]
+    assert len(lines) == 4 and lines[1].startswith("0.66,0.17,ok,")
+    assert lines[3].startswith("0.98,0.17,skipped,")

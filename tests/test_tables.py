@@ -1,8 +1,16 @@
-"""CSV output: every number reads back to the same double, written in its shortest form."""
+"""CSV files: every number reads back to the same double, written in its shortest form; text
+columns; the mode a plain open() gives; the one reader's hints for common export mistakes."""
+
+import os
+import stat
 
 import numpy as np
+import pytest
 
-from pedaling.tables import CSV_BLOCK_ROWS, read_numeric_csv, write_csv_atomic
+from pedaling.errors import InputDataError
+from pedaling.reading import read_columns as read_numeric_csv
+from pedaling.table import Table
+from pedaling.writing import CSV_BLOCK_ROWS, write_csv_atomic
 
 
 def test_written_numbers_read_back_bit_for_bit_in_their_shortest_form(tmp_path):
@@ -28,3 +36,36 @@ def test_columns_are_written_block_by_block_with_progress(tmp_path):
     back = read_numeric_csv(path, required=("k", "x"))
     np.testing.assert_array_equal(back["k"], columns[0])
     np.testing.assert_array_equal(back["x"], columns[1])
+
+
+def test_text_columns_are_written_as_text_and_quoted_where_needed(tmp_path):
+    table = Table({"k": np.array([1.0, 2.0]), "why": np.array(["ok", 'a, "b"'], dtype=object)})
+    table.to_csv(tmp_path / "t.csv")
+    assert (tmp_path / "t.csv").read_text().splitlines() == ["k,why", "1.0,ok", '2.0,"a, ""b"""']
+
+
+@pytest.mark.parametrize("umask,mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
+def test_written_files_get_the_mode_a_plain_open_gives_under_the_umask(tmp_path, umask, mode):
+    old = os.umask(umask)
+    try:
+        write_csv_atomic(tmp_path / "r.csv", ["a"], np.zeros((2, 1)))
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "r.csv").stat().st_mode) == mode
+
+
+def test_comment_lines_above_the_header_are_skipped_and_rows_keep_their_file_numbers(tmp_path):
+    path = tmp_path / "c.csv"
+    path.write_text("# exported by the pedal software\n# units: N\na,b\n1,2\n3,x\n")
+    with pytest.raises(InputDataError, match=r"row 5, column 'b': 'x' is not a number"):
+        read_numeric_csv(path, required=("a", "b"))
+    path.write_text("# comment\na,b\n1,2\n3,4\n")
+    np.testing.assert_array_equal(read_numeric_csv(path, required=("a", "b"))["b"], [2.0, 4.0])
+
+
+@pytest.mark.parametrize("delimiter,word", [(";", "semicolons"), ("\t", "tabs")])
+def test_a_semicolon_or_tab_table_names_its_delimiter(tmp_path, delimiter, word):
+    path = tmp_path / "s.csv"
+    path.write_text(f"a{delimiter}b\n1,5{delimiter}2,5\n")
+    with pytest.raises(InputDataError, match=f"separated by {word}; save the table as comma-separated"):
+        read_numeric_csv(path, required=("a", "b"))

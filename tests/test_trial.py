@@ -69,9 +69,10 @@ def drifting_trial(tmp_path_factory):
     t, q1 = drifting_crank(rng, 8.0, 500.0, rpm=75.0)
     F = default_pedal_forces(q1) + rng.normal(0, 2.0, (t.size, 4))  # measurement noise [N]
     q2, _, _ = foot_angle_curve([-0.4, -0.1, 1.95], q1, 0, 0)
-    fn_r, ft_r = global_to_pedal_frame(F[:, 0], F[:, 1], q2)
+    offset = math.radians(pedaling.load_config().leg("R").pedal_offset_deg)  # the platform: q − offset
+    fn_r, ft_r = global_to_pedal_frame(F[:, 0], F[:, 1], q2 - offset)
     q3, _, _ = foot_angle_curve([-0.4, -0.1, 1.95], q1 + math.pi, 0, 0)
-    fn_l, ft_l = global_to_pedal_frame(F[:, 2], F[:, 3], q3)
+    fn_l, ft_l = global_to_pedal_frame(F[:, 2], F[:, 3], q3 - offset)
     path = tmp_path_factory.mktemp("trial") / "drift.csv"
     return write_trial(path, t, q1, np.column_stack((fn_r, ft_r, fn_l, ft_l)),
                        header="time_s,crank_angle_deg,Fn_R,Ft_R,Fn_L,Ft_L,foot_angle_R_deg,foot_angle_L_deg",
@@ -112,7 +113,6 @@ def _bad(tmp_path, t, q1, forces=None, **kw):
     ("backwards", "the crank runs backwards"),
     ("time", "time_s repeats"),
     ("slow rate", "sample rate 20 Hz is too low for the filter cutoff 10 Hz"),
-    ("pedal angle", "pedal_angle_R_deg needs [trial] pedal_offset_deg"),
     ("missing", "missing column 'Fy_L'"),
     ("nan", "row 12, column 'Fx_R': nan is not finite"),
 ])
@@ -131,8 +131,6 @@ def test_broken_trial_gets_a_clear_error(default_config, tmp_path, case, message
         path = _bad(tmp_path, t2, q1)
     elif case == "slow rate":
         path = _bad(tmp_path, t[::50], q1[::50])
-    elif case == "pedal angle":
-        path = _bad(tmp_path, t, q1, header=HEADER + ",pedal_angle_R_deg", extra=[np.zeros_like(t)])
     elif case == "missing":
         path = tmp_path / "bad.csv"
         path.write_text("time_s,crank_angle_deg,Fx_R,Fy_R,Fx_L\n0,0,1,1,1\n")
@@ -145,6 +143,42 @@ def test_broken_trial_gets_a_clear_error(default_config, tmp_path, case, message
     with pytest.raises(InputDataError) as info:
         pedaling.solve_trial(no_offset, path, "reference")
     assert message in str(info.value) and str(path) in str(info.value)
+
+
+def _to_frame(fx, fy, phi):
+    """Written here, apart from forces.py: global components into a frame at absolute angle phi."""
+    return fx * np.cos(phi) - fy * np.sin(phi), fx * np.sin(phi) + fy * np.cos(phi)
+
+
+def test_one_trial_in_global_platform_and_foot_frame_components_gives_the_same_moments(default_config, tmp_path):
+    """Instrumented pedals report Fn, Ft on the platform: turned by the measured pedal angle
+    (platform at 90° + pedal angle) they are the same input as the global forces; the paper's
+    foot frame (q = 90° + pedal angle + pedal_offset) likewise, with frame = "foot"."""
+    rng = np.random.default_rng(7)
+    t, q1 = drifting_crank(rng, 4.0, 400.0, rpm=70.0)
+    pedal = {"R": 15 + 12 * np.sin(q1 + 0.4) + rng.normal(0, 0.5, t.size),
+             "L": 15 + 12 * np.sin(q1 + math.pi + 0.4) + rng.normal(0, 0.5, t.size)}  # toes down + [deg]
+    F = default_pedal_forces(q1) + rng.normal(0, 2.0, (t.size, 4))
+    angles = [pedal["R"], pedal["L"]]
+    header = ",pedal_angle_R_deg,pedal_angle_L_deg"
+    offset = default_config.leg("R").pedal_offset_deg
+    paths = {"global": write_trial(tmp_path / "g.csv", t, q1, F, HEADER + header, angles)}
+    for frame, extra in (("pedal", 0.0), ("foot", offset)):
+        cols = []
+        for k, s in enumerate("RL"):
+            cols += _to_frame(F[:, 2 * k], F[:, 2 * k + 1], np.radians(90.0 + pedal[s] + extra))
+        paths[frame] = write_trial(tmp_path / f"{frame}.csv", t, q1, np.column_stack(cols),
+                                   "time_s,crank_angle_deg,Fn_R,Ft_R,Fn_L,Ft_L" + header, angles)
+    results = {kind: pedaling.solve_trial(default_config.with_values({"pedal_forces.frame": "foot" if kind == "foot" else "pedal"}),
+                                          path, "reference").samples for kind, path in paths.items()}
+    for kind in ("pedal", "foot"):
+        for name in ("M_hip_R", "M_knee_R", "M_ankle_R", "M_hip_L", "M_knee_L", "M_ankle_L", "M_crank"):
+            # measured: 3e-12 N·m (the CSV's 12 digits)
+            np.testing.assert_allclose(results[kind][name], results["global"][name], rtol=0, atol=1e-9,
+                                       err_msg=f"{kind} {name}")
+    # and the platform frame is not the foot frame: read as "pedal", the foot-frame file differs
+    wrong = pedaling.solve_trial(default_config, paths["foot"], "reference").samples
+    assert np.abs(wrong["M_hip_R"] - results["global"]["M_hip_R"]).max() > 5.0
 
 
 def test_solve_trial_command_writes_samples_and_cycles(steady_trial, tmp_path, capsys):

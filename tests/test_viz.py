@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from viz.screenshot import chromium, screenshot
+from pedaling.viz.screenshot import chromium, screenshot
 
 needs_chromium = pytest.mark.skipif(chromium() is None, reason="chromium is not installed (.ci/run installs it)")
 

@@ -4,9 +4,10 @@ eight-bar, three-degree-of-freedom linkage (two solvers: Pinocchio and a hand-wr
 from .config import Config, load_config
 from .errors import ConfigError, GeometryError, InputDataError, PedalingError
 from .result import COLUMNS, Result
-from .solve import SOLVERS, TrialResult, solve, solve_trial
+from .solving import SOLVERS, TrialResult, make_solver, solve, solve_trial
+from .table import Table
 
 __all__ = ["COLUMNS", "Config", "ConfigError", "GeometryError", "InputDataError",
-           "PedalingError", "Result", "SOLVERS", "TrialResult", "load_config", "solve",
-           "solve_trial"]
-__version__ = "0.1.0"
+           "PedalingError", "Result", "SOLVERS", "Table", "TrialResult", "load_config",
+           "make_solver", "solve", "solve_trial"]
+__version__ = "0.2.0"

@@ -14,7 +14,8 @@ import warnings
 import numpy as np
 
 from .errors import GeometryError
-from .linkage import CRANK, CRANK_SIGN, LEG_BODIES, Linkage
+from .linkage import Linkage
+from .topology import CRANK, CRANK_SIGN, FOOT_COLUMN, LEG_BODIES, SIDE_WORDS, SIDES, side_code
 
 TWO_PI = 2.0 * math.pi
 NEAR_EXTENSION_DEG = 5.0  # knee flexion below this warns: the loop Jacobian is near singular
@@ -36,18 +37,36 @@ def wrap_pi(angle):
 
 def ankle_position(linkage: Linkage, side: str, q1, q_foot):
     """Ankle = ±(L1/2) e(q1) − L_foot e(q_foot) [m], as its x and y (each (N,))."""
+    side = side_code(side)
     half = CRANK_SIGN[side] * 0.5 * linkage.L[CRANK]
     l_foot = linkage.L[LEG_BODIES[side][2]]
     return half * np.sin(q1) - l_foot * np.sin(q_foot), half * np.cos(q1) - l_foot * np.cos(q_foot)
 
 
+def assemble_legs(linkage: Linkage, q, angles_deg=None, warn: bool = True):
+    """(theta4, theta5, theta6, theta7) [rad] closing both legs at coordinates `q` (N, 3) on the
+    knee-forward branch, with the reach check (errors name `angles_deg`, the crank angles
+    [deg]) and, if `warn`, the near-extension warning."""
+    thetas = []
+    for side in SIDES:
+        shank, thigh = assemble_leg(linkage, side, q[:, 0], q[:, FOOT_COLUMN[side]], angles_deg)
+        if warn:
+            l_thigh, l_shank, _ = linkage.leg_lengths(side)
+            where = angles_deg if angles_deg is not None else np.degrees(q[:, 0])
+            warn_near_extension(side, l_shank, l_thigh, shank, thigh, where)
+        thetas += [shank, thigh]
+    return tuple(thetas)
+
+
 def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
     """(theta_shank, theta_thigh) [rad] in (−π, π] closing one leg on the knee-forward branch
     (not wrapped to [0, 2π): both solvers start from them and report wrapped angles).
+    `angles_deg` [deg] name the crank angles in the error.
 
     Raises GeometryError when the hip-ankle distance is beyond thigh + shank or below their
     difference at any crank angle, naming the side, the angles and the shortfall in mm.
     """
+    side = side_code(side)
     l_thigh, l_shank, _ = linkage.leg_lengths(side)
     ankle_x, ankle_y = ankle_position(linkage, side, q1, q_foot)
     span_x, span_y = ankle_x + linkage.D2, ankle_y - linkage.D1  # hip to ankle; H = (−D2, D1)
@@ -59,9 +78,9 @@ def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
         bad = excess >= 0.0
         if bad.any():
             raise GeometryError(
-                f"{side} leg {what} at crank angle {_angles_text(q1, bad, angles_deg)}: the leg is"
+                f"{SIDE_WORDS[side]} leg {what} at crank angle {_angles_text(q1, bad, angles_deg)}: the leg is"
                 f" {1000 * excess.max():.1f} mm short (the hip-ankle distance is that far {relation};"
-                f" check hip_height, hip_setback, crank_length and the {side} segment lengths)"
+                f" check hip_height, hip_setback, crank_length and the {SIDE_WORDS[side]} segment lengths)"
             )
     # The knee from the hip: `along` the unit span u, `height` along u turned +90° (forward
     # when u points down).
@@ -71,8 +90,6 @@ def assemble_leg(linkage: Linkage, side: str, q1, q_foot, angles_deg=None):
     knee_x, knee_y = along * ux - height * uy, along * uy + height * ux
     theta_thigh = np.arctan2(knee_x, knee_y)  # e(φ) = (sin, cos)
     theta_shank = np.arctan2(span_x - knee_x, span_y - knee_y)
-    if angles_deg is not None:
-        warn_near_extension(side, l_shank, l_thigh, theta_shank, theta_thigh, angles_deg)
     return theta_shank, theta_thigh
 
 
@@ -98,11 +115,11 @@ def warn_near_extension(side: str, l_shank, l_thigh, theta_shank, theta_thigh, a
         k = int(np.argmin(flexion))
         cond = leg_jacobian_condition(l_shank, l_thigh, theta_shank[k:k + 1], theta_thigh[k:k + 1])
         warnings.warn(
-            f"{side} knee within {flexion[k]:.2f}° of full extension at crank angle"
+            f"{SIDE_WORDS[side_code(side)]} knee within {flexion[k]:.2f}° of full extension at crank angle"
             f" {angles_deg[k]:g}° (loop Jacobian condition number {cond[0]:.3g}):"
             " results there are sensitive to the inputs",
             NearSingularWarning,
-            stacklevel=4,
+            stacklevel=5,
         )
 
 

@@ -1,39 +1,32 @@
 """Config: the rider, the bike, the motion and the pedal forces, read from TOML (CONVENTIONS.md).
 
-``load_config()`` with no argument loads the embedded default case ``models/default.toml``.
-Every value is checked where it is read; a mistake raises :class:`ConfigError` naming the file,
-the table and the key.
+A config is layered: the embedded default case (``pedaling/data/default.toml``), then the files
+named by ``extends = "base.toml"`` (each relative to the file that names it), then the file
+itself, then ``--set TABLE.KEY=VALUE`` changes; each layer holds only the keys it changes.
+Every key is checked against the schema in the layer that sets it, and every value where it is
+read, so a mistake raises :class:`ConfigError` naming the file (or the ``--set``), the table and
+the key. ``load_config()`` with no argument is the embedded default.
 """
 
 from __future__ import annotations
 
 import math
-import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import layers as _layers
+from .anthropometry import rider_segments
+from .data import data_path
 from .errors import ConfigError
-from .validation import (check_bike, check_keys, check_motion, check_segment, number, subtable,
+from .layers import Layers
+from .topology import SEGMENTS, side_code
+from .validation import (check_bike, check_motion, check_segment, choice, flag, number, optional,
                          triple)
 
-_PACKAGE_DIR = Path(__file__).resolve().parent
-# In a wheel the models travel inside the package; in the source tree they sit at the top.
-MODELS_DIR = next(
-    (p for p in (_PACKAGE_DIR / "models", _PACKAGE_DIR.parents[1] / "models") if p.is_dir()),
-    _PACKAGE_DIR.parents[1] / "models",
-)
-DEFAULT_CONFIG = MODELS_DIR / "default.toml"
-
+DEFAULT_CONFIG = data_path("default.toml")
+PAPER_CONFIG = data_path("paper.toml")
 # eq. 7 of the paper, in radians (its "[rad/s]" is a typo): A1, A2, A3 of eq. 5.
 PAPER_FOOT_ANGLE = (-7 * math.pi / 45, -math.pi / 45, 11 * math.pi / 18)
-
-SEGMENTS = ("thigh", "shank", "foot")
-SIDES = ("right", "left")
-_SEGMENT_KEYS = ("length", "mass", "com", "inertia")
-_BIKE_REQUIRED = ("crank_length", "hip_height", "hip_setback")
-_BIKE_OPTIONAL = ("crank_inertia", "crank_mass")  # default: the Bike dataclass's
-_MOTION_KEYS = ("cadence_rpm", "step_deg", "foot_angle")  # default: the Motion dataclass's
-_TOP_TABLES = ("bike", *SEGMENTS, *SIDES, "motion", "pedal_forces", "environment", "trial")
 
 
 @dataclass(frozen=True)
@@ -49,9 +42,13 @@ class Segment:
 
 @dataclass(frozen=True)
 class Leg:
+    """A leg's segments, and `pedal_offset_deg` [deg]: the angle of its foot's ankle-to-spindle
+    line below the sole (pedal platform) line ([foot] pedal_offset_deg)."""
+
     thigh: Segment
     shank: Segment
     foot: Segment
+    pedal_offset_deg: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -67,13 +64,36 @@ class Bike:
 
 
 @dataclass(frozen=True)
-class Motion:
+class Rider:
+    """`stature` [m], `mass` [kg] and `sex` ("male" | "female"), when given; `pelvis_tilt_deg`
+    [deg] (anterior tilt positive) enters the hip flexion angle."""
+
+    stature: float | None = None
+    mass: float | None = None
+    sex: str = "male"
+    pelvis_tilt_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class MotionSettings:
     """`cadence_rpm` [rev/min] (0: a static case), `step_deg` [deg] of the crank grid,
     `foot_angle` = (A1, A2, A3) [rad] of eq. 5 for the right foot."""
 
     cadence_rpm: float = 60.0
     step_deg: float = 1.0
     foot_angle: tuple[float, float, float] = PAPER_FOOT_ANGLE
+
+
+@dataclass(frozen=True)
+class PedalForceSettings:
+    """`file` (None: the embedded default forces); `frame` of Fn/Ft columns ("pedal": the
+    pedal platform, "foot": the paper's rotation by the foot angle); `cadence_rpm` the cadence
+    they were measured at (None: not stated); `power_w` [W] the mean crank power to scale them to."""
+
+    file: Path | None = None
+    frame: str = "pedal"
+    cadence_rpm: float | None = None
+    power_w: float | None = None
 
 
 TRIAL_COLUMNS = ("time_s", "crank_angle_deg", "Fx_R", "Fy_R", "Fx_L", "Fy_L", "Fn_R", "Ft_R",
@@ -85,15 +105,17 @@ TRIAL_COLUMNS = ("time_s", "crank_angle_deg", "Fx_R", "Fy_R", "Fx_L", "Fy_L", "F
 class TrialSettings:
     """How measured trials are read and smoothed ([trial] table).
 
-    `cutoff_hz` [Hz]: the zero-lag Butterworth low-pass applied to the measured angles before
-    differentiation (and to the forces when `filter_forces`); `pedal_offset_deg` [deg]: the
-    angle from the pedal (heel-to-toe) line down to this rider's ankle-to-spindle line, needed
-    for pedal-angle columns; `columns`: this file's names for the standard trial columns."""
+    `cutoff_hz` [Hz]: the zero-lag Butterworth low-pass of the measured angles (and of the
+    forces when `filter_forces`); None: chosen from the trial's cadence (trial.py);
+    `pedal_offset_deg` [deg]: an older spelling of [foot] pedal_offset_deg, for pedal-angle
+    columns; `columns`: this file's names for the standard trial columns; `file`: the trial a
+    condition of compare-trials names."""
 
-    cutoff_hz: float = 10.0
+    cutoff_hz: float | None = None
     filter_forces: bool = True
     pedal_offset_deg: float | None = None
     columns: dict = field(default_factory=dict)
+    file: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -101,117 +123,128 @@ class Config:
     bike: Bike
     right: Leg
     left: Leg
-    motion: Motion = field(default_factory=Motion)
-    pedal_forces_file: Path | None = None  # None: the embedded default forces
+    motion: MotionSettings = field(default_factory=MotionSettings)
+    pedal_forces: PedalForceSettings = field(default_factory=PedalForceSettings)
     gravity: float = 9.81  # [m/s²]
-    source: Path | None = None  # the file it was read from
     trial: TrialSettings = field(default_factory=TrialSettings)
+    rider: Rider = field(default_factory=Rider)
+    layers: Layers = field(default_factory=Layers, compare=False, repr=False)
+
+    @property
+    def source(self) -> Path | None:
+        """The file the config was read from (None: the embedded default or a dict)."""
+        return self.layers.top_file
+
+    @property
+    def pedal_forces_file(self) -> Path | None:
+        return self.pedal_forces.file
 
     def leg(self, side: str) -> Leg:
-        return self.right if side == "right" else self.left
+        """The leg of side 'R' or 'L' (or 'right', 'left'); any other side is an error."""
+        return self.right if side_code(side) == "R" else self.left
+
+    def describe(self) -> str:
+        """The layers it was built from, for a header: 'the embedded default case' or
+        'rider.toml (extends base.toml) with --set bike.hip_height=0.69'."""
+        return self.layers.describe()
+
+    def with_values(self, values: dict, label: str = "--set") -> "Config":
+        """A copy with some keys changed ({"motion.cadence_rpm": 60.0}), validated like a file's."""
+        return build(self.layers.with_values(values, label))
 
     def with_motion(self, **changes) -> "Config":
-        """A copy with some `Motion` fields changed (validated like the file's)."""
-        where = "command line"
-        motion = replace(self.motion, **changes)
-        check_motion(motion, where)
-        return replace(self, motion=motion)
+        """A copy with some [motion] keys changed (validated like the file's)."""
+        return self.with_values({f"motion.{k}": v for k, v in changes.items()}, "with_motion()")
 
 
-def load_config(path: str | Path | None = None) -> Config:
-    """Read and validate a config file; the embedded default case when `path` is None."""
-    path = Path(path) if path is not None else DEFAULT_CONFIG
-    return config_from_dict(read_toml(path), source=path)
+def load_config(path: str | Path | None = None, sets=()) -> Config:
+    """Read and validate a config file over the embedded default (`path` None: the default
+    itself), with `sets` ("table.key=value" strings) applied last."""
+    chain = _layers.default_layers(DEFAULT_CONFIG)
+    if path is not None:
+        chain = chain.with_file(Path(path))
+    if sets:
+        chain = chain.with_sets(sets)
+    return build(chain)
 
 
 def read_toml(path: str | Path) -> dict:
     """The tables of a TOML file, unvalidated (ConfigError if missing or unreadable)."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: config file not found")
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read: {exc}") from None
+    return _layers.read_toml(Path(path))
 
 
 def config_from_dict(raw: dict, source: Path | None = None) -> Config:
-    """Build a `Config` from the parsed TOML tables (relative files are taken from `source`)."""
-    where = str(source) if source is not None else "config"
-    check_keys(raw, _TOP_TABLES, where, "")
-    bike_raw = subtable(raw, "bike", where, required=True)
-    check_keys(bike_raw, (*_BIKE_REQUIRED, *_BIKE_OPTIONAL), where, "[bike] ")
-    bike = Bike(**{k: number(bike_raw, k, where, "bike") for k in _BIKE_REQUIRED})
-    bike = replace(bike, **{k: number(bike_raw, k, where, "bike", getattr(bike, k)) for k in _BIKE_OPTIONAL})
-    check_bike(bike, where)
-    legs = {side: _leg(raw, side, where) for side in SIDES}
+    """A `Config` of parsed TOML tables laid over the embedded default (relative files are
+    taken from `source`'s folder)."""
+    label = str(source) if source is not None else "config"
+    return build(_layers.default_layers(DEFAULT_CONFIG).with_table(raw, label, source))
 
-    motion_raw = subtable(raw, "motion", where)
-    check_keys(motion_raw, _MOTION_KEYS, where, "[motion] ")
-    default = Motion()
-    motion = Motion(
-        cadence_rpm=number(motion_raw, "cadence_rpm", where, "motion", default.cadence_rpm),
-        step_deg=number(motion_raw, "step_deg", where, "motion", default.step_deg),
-        foot_angle=triple(motion_raw, "foot_angle", where, default.foot_angle),
-    )
-    check_motion(motion, where)
 
-    forces_raw = subtable(raw, "pedal_forces", where)
-    check_keys(forces_raw, ("file",), where, "[pedal_forces] ")
-    forces_file = None
-    if "file" in forces_raw:
-        if not isinstance(forces_raw["file"], str):
-            raise ConfigError(f"{where}: [pedal_forces] file: expected a path string")
-        forces_file = Path(forces_raw["file"])
-        if not forces_file.is_absolute() and source is not None:
-            forces_file = source.parent / forces_file
-        if not forces_file.is_file():
-            raise ConfigError(f"{where}: [pedal_forces] file: {forces_file} not found")
-
-    env_raw = subtable(raw, "environment", where)
-    check_keys(env_raw, ("gravity",), where, "[environment] ")
-    gravity = number(env_raw, "gravity", where, "environment", Config.gravity)
+def build(chain: Layers) -> Config:
+    """Validate the merged layers and build the Config."""
+    r = chain.reader()
+    bike = Bike(**{k: number(r, "bike", k) for k in ("crank_length", "hip_height", "hip_setback",
+                                                     "crank_inertia", "crank_mass")})
+    check_bike(bike, r)
+    rider = Rider(stature=optional(r, "rider", "stature"), mass=optional(r, "rider", "mass"),
+                  sex=choice(r, "rider", "sex", ("male", "female")),
+                  pelvis_tilt_deg=number(r, "rider", "pelvis_tilt_deg"))
+    from_rider = rider_segments(rider, r) if r.set_by_user("rider", "stature") or r.set_by_user("rider", "mass") else {}
+    legs = {side: _leg(r, side, from_rider) for side in ("right", "left")}
+    motion = MotionSettings(cadence_rpm=number(r, "motion", "cadence_rpm"),
+                            step_deg=number(r, "motion", "step_deg"),
+                            foot_angle=triple(r, "motion", "foot_angle"))
+    check_motion(motion, r)
+    gravity = number(r, "environment", "gravity")
     if not 0.0 <= gravity < 100.0:
-        raise ConfigError(f"{where}: [environment] gravity = {gravity}: expected 0 to 100 m/s²")
-    return Config(bike, legs["right"], legs["left"], motion, forces_file, gravity, source,
-                  _trial(raw, where))
+        raise ConfigError(f"{r.where('environment', 'gravity')}: [environment] gravity = {gravity}:"
+                          " expected 0 to 100 m/s²")
+    return Config(bike, legs["right"], legs["left"], motion, _pedal_forces(r), gravity, _trial(r),
+                  rider, chain)
 
 
-def _trial(raw: dict, where: str) -> TrialSettings:
-    table = subtable(raw, "trial", where)
-    check_keys(table, ("cutoff_hz", "filter_forces", "pedal_offset_deg", "columns"), where, "[trial] ")
-    cutoff = number(table, "cutoff_hz", where, "trial", TrialSettings.cutoff_hz)
-    if not cutoff > 0:
-        raise ConfigError(f"{where}: [trial] cutoff_hz = {cutoff}: must be > 0")
-    filter_forces = table.get("filter_forces", True)
-    if not isinstance(filter_forces, bool):
-        raise ConfigError(f"{where}: [trial] filter_forces = {filter_forces!r}: expected true or false")
-    offset = number(table, "pedal_offset_deg", where, "trial") if "pedal_offset_deg" in table else None
-    columns = subtable(table, "columns", where, prefix="trial.")
-    check_keys(columns, TRIAL_COLUMNS, where, "[trial.columns] ")
+def _pedal_forces(r) -> PedalForceSettings:
+    file = r.path("pedal_forces", "file")
+    cadence = optional(r, "pedal_forces", "cadence_rpm")
+    power = optional(r, "pedal_forces", "power_w")
+    for key, value in (("cadence_rpm", cadence), ("power_w", power)):
+        if value is not None and not value > 0:
+            raise ConfigError(f"{r.where('pedal_forces', key)}: [pedal_forces] {key} = {value}: must be > 0")
+    return PedalForceSettings(file, choice(r, "pedal_forces", "frame", ("pedal", "foot")), cadence, power)
+
+
+def _trial(r) -> TrialSettings:
+    cutoff = optional(r, "trial", "cutoff_hz")
+    if cutoff is not None and not cutoff > 0:
+        raise ConfigError(f"{r.where('trial', 'cutoff_hz')}: [trial] cutoff_hz = {cutoff}: must be > 0")
+    columns = r.get("trial", "columns") or {}
     for key, name in columns.items():
         if not isinstance(name, str):
-            raise ConfigError(f"{where}: [trial.columns] {key} = {name!r}: expected the file's column name")
-    return TrialSettings(cutoff, filter_forces, offset, dict(columns))
+            raise ConfigError(f"{r.where('trial', 'columns', key)}: [trial.columns] {key} = {name!r}:"
+                              " expected the file's column name")
+    return TrialSettings(cutoff, flag(r, "trial", "filter_forces"), optional(r, "trial", "pedal_offset_deg"),
+                         dict(columns), r.path("trial", "file"))
 
 
-def _leg(raw: dict, side: str, where: str) -> Leg:
-    side_raw = subtable(raw, side, where)
-    check_keys(side_raw, SEGMENTS, where, f"[{side}] ")
+def _leg(r, side: str, from_rider: dict) -> Leg:
     segments = {}
     for name in SEGMENTS:
-        shared = subtable(raw, name, where)
-        own = subtable(side_raw, name, where, prefix=f"{side}.")
-        check_keys(shared, _SEGMENT_KEYS, where, f"[{name}] ")
-        check_keys(own, _SEGMENT_KEYS, where, f"[{side}.{name}] ")
-        merged = {**shared, **own}
-        table = f"{side}.{name}" if own else name
-        values = {k: number(merged, k, where, table) for k in _SEGMENT_KEYS}
+        values = {}
+        for key in ("length", "mass", "com", "inertia"):
+            # a side's own key, else the shared one; a rider's de Leva value beats the default's
+            own = (side, name, key) if r.has(side, name, key) else (name, key)
+            if key in from_rider.get(name, {}) and not r.set_by_user(*own):
+                values[key] = from_rider[name][key]
+            else:
+                values[key] = number(r, *own)
         segment = Segment(**values)
-        check_segment(segment, where, f"{side} {name}")
+        table = f"{side}.{name}" if r.has(side, name) else name
+        check_segment(segment, r.where(*table.split(".")), f"{side} {name}")
         segments[name] = segment
-    return Leg(**segments)
-
-
+    own = (side, "foot", "pedal_offset_deg")
+    offset_key = own if r.has(*own) else ("foot", "pedal_offset_deg")
+    if "pedal_offset_deg" in from_rider.get("foot", {}) and not r.set_by_user(*offset_key):
+        offset = from_rider["foot"]["pedal_offset_deg"]
+    else:
+        offset = number(r, *offset_key)
+    return Leg(**segments, pedal_offset_deg=offset)

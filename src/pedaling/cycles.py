@@ -5,37 +5,49 @@ Only complete revolutions count: the partial ones at the start and end are left 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from .motion import crank_grid
 from .result import Result
-from .tables import write_csv_atomic
+from .table import Table
 
 
+class CycleTable(Table):
+    """Per grid angle (column `crank_angle_deg`): `<column>_mean` and `<column>_sd` of every
+    result column across `count` cycles, whose cadences [rpm] are `cadence_rpm` (one per cycle).
+    `mean` and `sd` give them by the result's column names."""
 
-@dataclass
-class CycleTable:
-    """Per grid angle: `mean` and `sd` of every result column across `count` cycles, whose
-    cadences [rpm] are `cadence_rpm` (one per cycle)."""
+    kind = "CycleTable"
 
-    crank_angle_deg: np.ndarray
-    mean: dict
-    sd: dict
-    count: int
-    cadence_rpm: np.ndarray
+    def __init__(self, crank_angle_deg, mean: dict, sd: dict, count: int, cadence_rpm: np.ndarray):
+        columns = {"crank_angle_deg": crank_angle_deg}
+        for c in mean:
+            if c != "crank_angle_deg":
+                columns[f"{c}_mean"], columns[f"{c}_sd"] = mean[c], sd[c]
+        super().__init__(columns)
+        self.count, self.cadence_rpm = count, np.asarray(cadence_rpm)
+        self._names = [c for c in mean if c != "crank_angle_deg"]
+
+    @property
+    def crank_angle_deg(self) -> np.ndarray:
+        return self.columns["crank_angle_deg"]
+
+    @property
+    def mean(self) -> dict:
+        return {"crank_angle_deg": self.crank_angle_deg, **{c: self.columns[f"{c}_mean"] for c in self._names}}
+
+    @property
+    def sd(self) -> dict:
+        return {"crank_angle_deg": np.zeros_like(self.crank_angle_deg),
+                **{c: self.columns[f"{c}_sd"] for c in self._names}}
+
+    def _details(self) -> str:
+        return f", {self.count} cycles"
 
     def mean_result(self) -> Result:
         """The cycle mean as a Result (same columns as a periodic solution)."""
         return Result(dict(self.mean), solver="cycle mean")
-
-    def to_csv(self, path) -> None:
-        names = ["crank_angle_deg"] + [f"{c}_{stat}" for c in self.mean if c != "crank_angle_deg"
-                                       for stat in ("mean", "sd")]
-        data = [self.crank_angle_deg] + [getattr(self, stat)[c] for c in self.mean if c != "crank_angle_deg"
-                                         for stat in ("mean", "sd")]
-        write_csv_atomic(path, names, np.column_stack(data))
 
     def describe(self) -> str:
         c = self.cadence_rpm

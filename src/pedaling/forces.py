@@ -2,6 +2,10 @@
 CSV of global (Fx, Fy) or pedal-frame (Fn, Ft) components, resampled by a periodic spline.
 
 Columns are the force the foot exerts on the pedal [N], CONVENTIONS order Fx_R, Fy_R, Fx_L, Fy_L.
+Pedal-frame components are normal (Fn, into the platform) and tangential (Ft, towards the toes)
+to the pedal platform, whose heel-to-toe line has the absolute angle φp = q − pedal_offset
+([pedal_forces] frame = "pedal", as instrumented pedals report them), or, with frame = "foot",
+to the foot's own ankle-to-spindle line φp = q (the paper's literal eqs. 19-22).
 """
 
 from __future__ import annotations
@@ -13,14 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import MODELS_DIR
+from .data import data_path
 from .errors import InputDataError
 from .motion import Motion
-from .tables import read_numeric_csv
+from .reading import check_increasing, read_columns
+from .topology import FOOT_COLUMN, FORCE_COLUMNS, PEDAL_FRAME_COLUMNS, SIDES
 
-FORCE_COLUMNS = ("Fx_R", "Fy_R", "Fx_L", "Fy_L")
-PEDAL_FRAME_COLUMNS = ("Fn_R", "Ft_R", "Fn_L", "Ft_L")
-DEFAULT_FORCES = MODELS_DIR / "park2022_pedal_forces.toml"
+DEFAULT_FORCES = data_path("park2022_pedal_forces.toml")
 MAX_GAP_DEG = 30.0  # a larger hole in the crank angles does not describe the cycle
 
 
@@ -38,6 +41,11 @@ def _default_series() -> dict:
     return tomllib.loads(DEFAULT_FORCES.read_text(encoding="utf-8"))
 
 
+def default_forces_cadence_rpm() -> float:
+    """The cadence [rpm] the embedded default forces were measured at."""
+    return float(_default_series()["cadence_rpm"])
+
+
 def default_pedal_forces(q1) -> np.ndarray:
     """The embedded Park et al. (2022) mean pedal force at the right crank angle `q1` [rad]:
     the right pedal at its own angle, the left half a turn later. Shape (N, 4) [N]."""
@@ -49,46 +57,61 @@ def default_pedal_forces(q1) -> np.ndarray:
     )
 
 
-def pedal_frame_to_global(fn, ft, q_foot):
-    """Eqs. 19-22: (Fn, Ft) in the pedal frame of a foot at angle `q_foot` → (Fx, Fy) [N]."""
-    alpha = math.pi / 2 - np.asarray(q_foot)
-    return fn * np.sin(alpha) + ft * np.cos(alpha), -fn * np.cos(alpha) + ft * np.sin(alpha)
+def pedal_frame_to_global(fn, ft, phi_p):
+    """Eqs. 19-22 with the platform angle: (Fn, Ft) → (Fx, Fy) [N], `phi_p` [rad] the absolute
+    angle of the line the frame is attached to: Fx = Fn cos φp + Ft sin φp,
+    Fy = −Fn sin φp + Ft cos φp."""
+    c, s = np.cos(phi_p), np.sin(phi_p)
+    return fn * c + ft * s, -fn * s + ft * c
 
 
-def global_to_pedal_frame(fx, fy, q_foot):
-    """The inverse of eqs. 19-22: (Fx, Fy) → (Fn, Ft) [N]."""
-    alpha = math.pi / 2 - np.asarray(q_foot)
-    return fx * np.sin(alpha) - fy * np.cos(alpha), fx * np.cos(alpha) + fy * np.sin(alpha)
+def global_to_pedal_frame(fx, fy, phi_p):
+    """The inverse of `pedal_frame_to_global`: (Fx, Fy) → (Fn, Ft) [N]."""
+    c, s = np.cos(phi_p), np.sin(phi_p)
+    return fx * c - fy * s, fx * s + fy * c
 
 
-def pedal_forces_from_csv(path: str | Path, motion: Motion) -> np.ndarray:
-    """Forces of a periodic CSV profile resampled onto the motion's crank angles, (N, 4) [N]."""
+def frame_angle(q_foot, pedal_offset_deg: float, frame: str):
+    """φp [rad] of the frame the Fn, Ft columns are given in: the pedal platform
+    (q − pedal_offset) or, frame = "foot", the foot's ankle-to-spindle line (q)."""
+    q_foot = np.asarray(q_foot, dtype=float)
+    return q_foot - math.radians(pedal_offset_deg) if frame == "pedal" else q_foot
+
+
+def to_global(fn_ft: np.ndarray, q: np.ndarray, offsets: dict, frame: str) -> np.ndarray:
+    """(N, 4) Fn_R, Ft_R, Fn_L, Ft_L → (N, 4) Fx_R, Fy_R, Fx_L, Fy_L [N], each side turned by
+    its own frame angle; `q` (N, 3) the coordinates, `offsets` {side: pedal_offset_deg}."""
+    out = np.empty_like(fn_ft)
+    for k, side in enumerate(SIDES):
+        phi_p = frame_angle(q[:, FOOT_COLUMN[side]], offsets[side], frame)
+        out[:, 2 * k], out[:, 2 * k + 1] = pedal_frame_to_global(fn_ft[:, 2 * k], fn_ft[:, 2 * k + 1], phi_p)
+    return out
+
+
+def pedal_forces_from_csv(path: str | Path, motion: Motion, offsets: dict | None = None,
+                          frame: str = "pedal") -> np.ndarray:
+    """Forces of a periodic CSV profile resampled onto the motion's crank angles, (N, 4) [N];
+    Fn, Ft columns are turned by each side's frame angle (`offsets`: {side: pedal_offset_deg})."""
     from scipy.interpolate import CubicSpline  # here, not at import: it takes 0.8 s to load
 
     path = Path(path)
-    columns = read_numeric_csv(path, ["crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS])
-    frame = "global" if FORCE_COLUMNS[0] in columns else "pedal"
-    names = FORCE_COLUMNS if frame == "global" else PEDAL_FRAME_COLUMNS
+    columns = read_columns(path, ["crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS])
+    kind = "global" if FORCE_COLUMNS[0] in columns else "pedal"
+    names = FORCE_COLUMNS if kind == "global" else PEDAL_FRAME_COLUMNS
     angles = columns["crank_angle_deg"]
     values = np.column_stack([columns[c] for c in names])
     angles, values = _one_period(path, angles, values)
     spline = CubicSpline(np.append(angles, angles[0] + 360.0),
                          np.vstack((values, values[:1])), bc_type="periodic")
     on_grid = spline(np.mod(motion.crank_angle_deg - angles[0], 360.0) + angles[0])
-    if frame == "global":
+    if kind == "global":
         return on_grid
-    fx_r, fy_r = pedal_frame_to_global(on_grid[:, 0], on_grid[:, 1], motion.q[:, 1])
-    fx_l, fy_l = pedal_frame_to_global(on_grid[:, 2], on_grid[:, 3], motion.q[:, 2])
-    return np.column_stack((fx_r, fy_r, fx_l, fy_l))
+    return to_global(on_grid, motion.q, offsets or {"R": 0.0, "L": 0.0}, frame)
 
 
 def _one_period(path: Path, angles: np.ndarray, values: np.ndarray):
     """Check that the samples describe one cycle in [0, 360] and drop a closing 360° row."""
-    steps = np.diff(angles)
-    if (steps <= 0).any():
-        r = int(np.argmax(steps <= 0)) + 3
-        kind = "repeats" if steps[r - 3] == 0 else "decreases"
-        raise InputDataError(f"{path}: row {r}: crank_angle_deg {kind} ({angles[r - 2]:g})")
+    check_increasing(path, angles, "crank_angle_deg", "°")
     if angles[0] < 0 or angles[-1] > 360:
         raise InputDataError(
             f"{path}: crank_angle_deg runs {angles[0]:g} to {angles[-1]:g}; expected one cycle in 0..360"

@@ -1,6 +1,6 @@
 """The eight-bar linkage in the paper's symbols: bodies 0..7, lengths L1..L7, D1, D2.
 
-Bodies (CONVENTIONS.md): 0 ground, 1 crank, 2 right foot, 3 left foot, 4 right shank,
+Bodies (topology.py, CONVENTIONS.md): 0 ground, 1 crank, 2 right foot, 3 left foot, 4 right shank,
 5 right thigh, 6 left shank, 7 left thigh. Arrays indexed by body (length 8) keep the paper's
 numbering: ``linkage.L[4]`` is the right shank length, ``linkage.m[7]`` the left thigh mass.
 """
@@ -12,12 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import Config
-
-GROUND, CRANK, FOOT_R, FOOT_L, SHANK_R, THIGH_R, SHANK_L, THIGH_L = range(8)
-# Per side: the bodies of (thigh, shank, foot) and the sign of the crank arm to its pedal.
-LEG_BODIES = {"right": (THIGH_R, SHANK_R, FOOT_R), "left": (THIGH_L, SHANK_L, FOOT_L)}
-CRANK_SIGN = {"right": 1.0, "left": -1.0}
-SIDE_SUFFIX = {"right": "R", "left": "L"}  # as in the CONVENTIONS names (knee_R, M_hip_L)
+from .topology import BODY_COUNT, CRANK, LEG_BODIES, side_code
 
 
 @dataclass(frozen=True)
@@ -36,7 +31,7 @@ class Linkage:
 
     @classmethod
     def from_config(cls, config: Config) -> "Linkage":
-        L, d, m, I = (np.zeros(8) for _ in range(4))
+        L, d, m, I = (np.zeros(BODY_COUNT) for _ in range(4))
         L[CRANK] = 2.0 * config.bike.crank_length
         m[CRANK] = config.bike.crank_mass
         I[CRANK] = config.bike.crank_inertia
@@ -55,5 +50,5 @@ class Linkage:
         return np.array([-self.D2, self.D1])
 
     def leg_lengths(self, side: str) -> tuple[float, float, float]:
-        """(thigh, shank, foot) lengths [m] of one side."""
-        return tuple(float(self.L[b]) for b in LEG_BODIES[side])
+        """(thigh, shank, foot) lengths [m] of one side ('R' or 'L')."""
+        return tuple(float(self.L[b]) for b in LEG_BODIES[side_code(side)])

@@ -6,23 +6,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from .energy import joint_powers
-from .result import JOINT_NAMES, Result
+from .energy import crank_power, joint_powers
+from .result import Result
+from .topology import ANATOMICAL_OF, LEG_JOINTS, SIDES
 
-LEG_JOINTS = ("hip", "knee", "ankle")
-SIDES = ("R", "L")
+# Ericson (1986)'s muscle-group names: the action of each leg joint's moment, extensor (+) first.
+ACTIONS = {"hip": ("hip_extension", "hip_flexion"), "knee": ("knee_extension", "knee_flexion"),
+           "ankle": ("ankle_plantarflexion", "ankle_dorsiflexion")}
 
 
 def cycle_mean(result: Result, values: np.ndarray) -> float:
     """Mean over the cycle [unit of values]: the integral over crank angle divided by its span."""
     angle = result["crank_angle_deg"]
     return float(np.trapezoid(values, angle) / (angle[-1] - angle[0]))
-
-
-def crank_power(result: Result) -> np.ndarray:
-    """Propulsive crank power M_crank·q̇1 [W], positive when the pedal forces drive the crank
-    (= −P_crank, the crank joint's power of CONVENTIONS)."""
-    return result["M_crank"] * result["dq1"]
 
 
 def work(result: Result, power: np.ndarray) -> tuple[float, float]:
@@ -33,15 +29,39 @@ def work(result: Result, power: np.ndarray) -> tuple[float, float]:
 
 
 def joint_work(result: Result) -> dict[str, dict[str, float]]:
-    """Per joint of both legs: positive and negative work [J] and the share of the positive
-    work of all six leg joints each contributes (Ericson 1986 style work partition)."""
+    """Per joint of both legs: positive and negative work [J] and `share`, the joint's share of
+    the positive work of its own leg's three joints."""
     powers = joint_powers(result)
     rows = {f"{j}_{s}": dict(zip(("positive", "negative"), work(result, powers[f"{j}_{s}"])))
             for s in SIDES for j in LEG_JOINTS}
-    total = sum(r["positive"] for r in rows.values())
-    for r in rows.values():
-        r["share"] = r["positive"] / total if total > 0 else float("nan")
+    for s in SIDES:
+        total = sum(rows[f"{j}_{s}"]["positive"] for j in LEG_JOINTS)
+        for j in LEG_JOINTS:
+            rows[f"{j}_{s}"]["share"] = rows[f"{j}_{s}"]["positive"] / total if total > 0 else float("nan")
     return rows
+
+
+def work_by_action(result: Result, side: str) -> dict[str, float]:
+    """One leg's positive work [J] by the action of the joint moment that did it, as Ericson
+    (1986) partitions it: hip extension and flexion, knee extension and flexion, ankle
+    plantarflexion and dorsiflexion (the moment's sign while the joint power is positive).
+    Ericson, M. O. (1986), On the biomechanics of cycling, Scand. J. Rehabil. Med. Suppl. 16."""
+    powers = joint_powers(result)
+    out = {}
+    for joint in LEG_JOINTS:
+        name, sign = ANATOMICAL_OF[joint]
+        extensor = sign * result[f"M_{joint}_{side}"] > 0
+        positive = np.maximum(powers[f"{joint}_{side}"], 0.0)
+        for action, mask in zip(ACTIONS[joint], (extensor, ~extensor)):
+            out[action] = float(np.trapezoid(np.where(mask, positive, 0.0), result["time_s"]))
+    return out
+
+
+def action_shares(result: Result, side: str) -> dict[str, float]:
+    """`work_by_action` as shares of that leg's positive work (they add up to 1)."""
+    by_action = work_by_action(result, side)
+    total = sum(by_action.values())
+    return {k: (v / total if total > 0 else float("nan")) for k, v in by_action.items()}
 
 
 def pedal_tangent(result: Result, side: str) -> np.ndarray:
@@ -99,12 +119,6 @@ def moment_cost(result: Result) -> float:
     return float(np.sqrt(total / 2.0))
 
 
-def power_columns(result: Result) -> dict[str, np.ndarray]:
-    """Columns to add to a result table: P_<joint> [W] (CONVENTIONS) and crank_power [W]."""
-    powers = joint_powers(result)
-    return {**{f"P_{j}": powers[j] for j in JOINT_NAMES}, "crank_power": crank_power(result)}
-
-
 def summary(result: Result) -> dict[str, float]:
     """Every scalar metric of the cycle, by name (units in the names)."""
     out = {"mean_crank_torque_Nm": cycle_mean(result, result["M_crank"]),
@@ -121,4 +135,54 @@ def summary(result: Result) -> dict[str, float]:
         out[f"positive_work_{joint}_J"] = row["positive"]
         out[f"negative_work_{joint}_J"] = row["negative"]
         out[f"share_positive_work_{joint}"] = row["share"]
+    for s in SIDES:
+        for action, share in action_shares(result, s).items():
+            out[f"share_{action}_{s}"] = share
     return out
+
+
+def _percent(name: str) -> bool:
+    return name.startswith(("share_", "balance_"))
+
+
+def cadence_rpm(result: Result) -> float:
+    """Mean cadence [rpm] over the cycle."""
+    return 60.0 * cycle_mean(result, result["dq1"]) / (2 * np.pi)
+
+
+def report(result: Result) -> dict[str, float]:
+    """`summary` with the cadence first and fractions as percentages (names end in _pct)."""
+    out = {"cadence_rpm": cadence_rpm(result)}
+    for name, value in summary(result).items():
+        out[f"{name}_pct" if _percent(name) else name] = 100 * value if _percent(name) else value
+    return out
+
+
+def compare(sources):
+    """The metrics of two or more conditions side by side, then each one's change from the
+    first (absolute and %): a Table with a row per metric. Warns when the cadences differ by
+    more than 10 % or the riders differ."""
+    import warnings
+
+    from .table import Table
+
+    values = [report(s.result) for s in sources]
+    first = sources[0]
+    for s, v in zip(sources[1:], values[1:]):
+        ratio = v["cadence_rpm"] / values[0]["cadence_rpm"]
+        if abs(ratio - 1) > 0.10:
+            warnings.warn(f"cadence {v['cadence_rpm']:.1f} rpm in {s.label} against {values[0]['cadence_rpm']:.1f}"
+                          f" in {first.label}: every moment depends on it")
+        if (s.config.bike, s.config.right, s.config.left) != (first.config.bike, first.config.right, first.config.left):
+            warnings.warn(f"the riders or bikes of {first.label} and {s.label} differ")
+    names = list(values[0])
+    columns = {"metric": np.array(names, dtype=object)}
+    for s, v in zip(sources, values):
+        columns[s.label] = np.array([v[n] for n in names])
+    base = columns[first.label]
+    for s in sources[1:]:
+        diff = columns[s.label] - base
+        columns[f"{s.label} - {first.label}"] = diff
+        with np.errstate(divide="ignore", invalid="ignore"):
+            columns[f"{s.label} change %"] = np.where(base != 0, 100 * diff / np.abs(base), np.nan)
+    return Table(columns)

@@ -26,7 +26,7 @@ from .config import Config
 from .errors import PedalingError
 from .pinocchio_solver.model import JOINTS, joint_angles_from_absolute
 from .result import ANGLE_NAMES, Result
-from .tables import write_text_atomic
+from .writing import write_text_atomic
 
 PAD = 30  # frames of periodic padding at each end of the cycle
 MIN_CRANK_MASS = 1e-3  # [kg]

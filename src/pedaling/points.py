@@ -16,7 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .linkage import CRANK, CRANK_SIGN, LEG_BODIES, SIDE_SUFFIX, Linkage
+from .linkage import Linkage
+from .topology import CRANK, CRANK_SIGN, LEG_BODIES
 
 
 class PointKinematics(NamedTuple):
@@ -32,9 +33,8 @@ def point_paths(linkage: Linkage) -> dict[str, tuple[np.ndarray, dict[int, float
     each crank pin, and down each leg from its hip the knee, ankle, spindle and centres of mass."""
     L, d = linkage.L, linkage.d
     paths = {"crank_axis": (np.zeros(2), {})}
-    for side, (thigh, shank, foot) in LEG_BODIES.items():
-        s = SIDE_SUFFIX[side]
-        paths[f"pin_{s}"] = (np.zeros(2), {CRANK: CRANK_SIGN[side] * 0.5 * L[CRANK]})
+    for s, (thigh, shank, foot) in LEG_BODIES.items():
+        paths[f"pin_{s}"] = (np.zeros(2), {CRANK: CRANK_SIGN[s] * 0.5 * L[CRANK]})
         down = {}  # the path so far, joint by joint
         paths[f"hip_{s}"] = (linkage.hip, {})
         for body, joint, com in ((thigh, "knee", "com_thigh"), (shank, "ankle", "com_shank"),

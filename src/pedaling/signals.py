@@ -11,6 +11,9 @@ import numpy as np
 
 ORDER = 2  # per pass; forwards and backwards make it 4th order
 PASSES = 2
+# Winter 2009, eq. 3.32: the −3 dB point of the forward-backward filter falls at the requested
+# cutoff when each pass is designed at cutoff / this (0.802 for two passes).
+TWO_PASS_CORRECTION = (2 ** (1 / PASSES) - 1) ** 0.25
 
 
 def lowpass(values: np.ndarray, rate_hz: float, cutoff_hz: float) -> np.ndarray:
@@ -20,8 +23,7 @@ def lowpass(values: np.ndarray, rate_hz: float, cutoff_hz: float) -> np.ndarray:
     forward-backward filter falls at the requested cutoff)."""
     from scipy.signal import butter, sosfiltfilt  # here, not at import: scipy.signal takes 0.7 s to load
 
-    correction = (2 ** (1 / PASSES) - 1) ** 0.25  # 0.802 for two passes
-    sos = butter(ORDER, cutoff_hz / correction / (rate_hz / 2), output="sos")
+    sos = butter(ORDER, cutoff_hz / TWO_PASS_CORRECTION / (rate_hz / 2), output="sos")
     return sosfiltfilt(sos, values, axis=0, padtype="odd", padlen=min(len(values) - 1, 3 * int(rate_hz / cutoff_hz)))
 
 

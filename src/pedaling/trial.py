@@ -2,109 +2,106 @@
 
 A trial CSV has `time_s` [s], `crank_angle_deg` [deg] (the right crank's q1, wrapped to
 0..360 or unwrapped), the pedal forces of both sides (global `Fx_R, Fy_R, Fx_L, Fy_L` or
-pedal-frame `Fn_R, Ft_R, Fn_L, Ft_L`, eqs. 19-22) [N], and optionally each side's measured
-angle: the foot angle `foot_angle_R_deg` / `foot_angle_L_deg` (q2, q3 of CONVENTIONS, in
-degrees) or the pedal angle `pedal_angle_R_deg` / `pedal_angle_L_deg` (heel-to-toe line to the
-horizontal, toes down +), with q = 90° + pedal angle + [trial] pedal_offset_deg. A side with
-no angle follows the eq. 5 curve (the left half a turn later, eq. 8) of the measured q1.
+pedal-frame `Fn_R, Ft_R, Fn_L, Ft_L`) [N], and optionally each side's measured angle: the foot
+angle `foot_angle_R_deg` / `foot_angle_L_deg` (q2, q3 of CONVENTIONS, in degrees) or the pedal
+angle `pedal_angle_R_deg` / `pedal_angle_L_deg` (platform to the horizontal, toes down +), with
+q = 90° + pedal angle + pedal_offset. A side with no angle follows the eq. 5 curve (the left
+half a turn later, eq. 8) of the measured q1.
 
-The measured angles are low-passed (zero-lag Butterworth, [trial] cutoff_hz) and differentiated
-by central differences; the forces are low-passed at the same cutoff unless
-[trial] filter_forces = false (Kristianslund et al. 2012: the same cutoff for both).
+Pedal-frame forces are turned to global components first, sample by sample, with the measured
+(unfiltered) angle of their frame ([pedal_forces] frame: the platform, or the paper's foot
+line), so that a platform-frame trial and its global version are the same input. Then the
+angles are low-passed (zero-lag Butterworth) and differentiated by central differences, and
+the forces low-passed at the same cutoff unless [trial] filter_forces = false (Kristianslund,
+Krosshaug and van den Bogert 2012: one cutoff for both). The cutoff is [trial] cutoff_hz, or
+by default max(10 Hz, 8 × the trial's mean crank frequency): the Park et al. (2022) pedal
+forces are carried by their first eight harmonics to 0.1 N (models/derive_defaults.py), and a
+cutoff at the eighth keeps them while 10 Hz stays the floor for slow pedalling.
 """
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
 import numpy as np
 
 from .config import Config
+from .derived import pedal_offsets
 from .errors import InputDataError
-from .forces import FORCE_COLUMNS, PEDAL_FRAME_COLUMNS, pedal_frame_to_global
+from .forces import to_global
 from .motion import Motion, foot_angle_curve
-from .signals import derivatives, lowpass
-from .tables import read_numeric_csv
+from .reading import check_increasing, read_columns
+from .signals import TWO_PASS_CORRECTION, derivatives, lowpass
+from .topology import FOOT_COLUMN, FORCE_COLUMNS, PEDAL_FRAME_COLUMNS, SIDES
 
 GAP_FACTOR = 1.5  # a time step this many times the median is a gap
 NYQUIST_MARGIN = 0.45  # the (two-pass corrected) cutoff must stay below this fraction of the rate
-SIDES = (("R", 1), ("L", 2))
+MIN_CUTOFF_HZ = 10.0  # the default cutoff's floor
+HARMONICS_KEPT = 8  # the default cutoff sits at this harmonic of the crank frequency
 
 
-def _header(path: Path) -> list[str]:
-    if not path.is_file():
-        raise InputDataError(f"{path}: file not found")
-    with path.open(newline="", encoding="utf-8-sig") as stream:
-        first = next(csv.reader(stream), None)
-    if not first:
-        raise InputDataError(f"{path}: empty file (expected a header row and data rows)")
-    return [h.strip() for h in first]
+def default_cutoff_hz(cadence_rpm: float) -> float:
+    """The cutoff [Hz] when [trial] cutoff_hz is not given: max(10, 8 × cadence / 60)."""
+    return max(MIN_CUTOFF_HZ, HARMONICS_KEPT * cadence_rpm / 60.0)
 
 
 def read_trial(path: str | Path, config: Config) -> dict[str, np.ndarray]:
     """The trial's columns by standard name (see the module doc), every cell checked."""
-    path = Path(path)
-    rename = config.trial.columns  # standard name -> the file's name
-    header = _header(path)
-    name = lambda std: rename.get(std, std)
-    wanted = ["time_s", "crank_angle_deg"]
-    for group in (FORCE_COLUMNS, PEDAL_FRAME_COLUMNS):
-        if all(name(c) in header for c in group):
-            wanted += list(group)
-            break
-    else:
-        missing = next(c for c in FORCE_COLUMNS if name(c) not in header)
-        raise InputDataError(f"{path}: missing column '{name(missing)}' (expected the pedal forces"
-                             f" {', '.join(map(name, FORCE_COLUMNS))} or {', '.join(map(name, PEDAL_FRAME_COLUMNS))})")
-    for s, _ in SIDES:
-        for kind in ("foot_angle", "pedal_angle"):
-            if name(f"{kind}_{s}_deg") in header:
-                wanted.append(f"{kind}_{s}_deg")
-                break
-    for std in wanted[:2]:
-        if name(std) not in header:
-            raise InputDataError(f"{path}: missing column '{name(std)}' (columns: {', '.join(header)})")
-    files = [name(std) for std in wanted]
-    try:  # the fast path; the careful reader names the row and column of any bad cell
-        data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=[header.index(f) for f in files],
-                          ndmin=2, encoding="utf-8-sig")
-    except ValueError:
-        columns = read_numeric_csv(path, files)
-        return {std: columns[f] for std, f in zip(wanted, files)}
-    if data.shape[0] == 0:
-        raise InputDataError(f"{path}: no data rows below the header")
-    bad = ~np.isfinite(data)
-    if bad.any():
-        r, c = np.argwhere(bad)[0]
-        raise InputDataError(f"{path}: row {r + 2}, column '{files[c]}': {data[r, c]} is not finite")
-    return {std: data[:, j] for j, std in enumerate(wanted)}
+    return read_columns(path, ["time_s", "crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS],
+                        optional=[(f"foot_angle_{s}_deg", f"pedal_angle_{s}_deg") for s in SIDES],
+                        rename=config.trial.columns)
 
 
-def trial_motion(columns: dict, config: Config, path: str | Path = "trial"):
-    """(Motion, pedal forces (N, 4) [N]) of a trial's columns, after the checks of the samples."""
-    t = columns["time_s"]
+def _check_time(path, t: np.ndarray) -> float:
     if t.size < 3:
         raise InputDataError(f"{path}: only {t.size} samples")
+    check_increasing(path, t, "time_s", " s")
     dt = np.diff(t)
-    if (dt <= 0).any():
-        r = int(np.argmax(dt <= 0))
-        kind = "repeats" if dt[r] == 0 else "decreases"
-        raise InputDataError(f"{path}: row {r + 3}: time_s {kind} ({t[r + 1]:g} s after {t[r]:g} s)")
     step = float(np.median(dt))
     if (dt > GAP_FACTOR * step).any():
         r = int(np.argmax(dt > GAP_FACTOR * step))
         raise InputDataError(f"{path}: gap of {dt[r]:g} s in time_s at row {r + 3} (t = {t[r]:g} s;"
                              f" the samples are {step:g} s apart elsewhere): split the trial there")
-    rate, cutoff = 1.0 / step, config.trial.cutoff_hz
-    if cutoff / 0.802 > NYQUIST_MARGIN * rate:
+    return step
+
+
+def _mean_cadence_rpm(path, t, crank_deg) -> float:
+    """The trial's mean cadence [rpm] from its raw crank angle, with hints where the units are off."""
+    q1 = np.unwrap(np.radians(crank_deg))
+    duration = t[-1] - t[0]
+    cadence = (q1[-1] - q1[0]) / (2 * math.pi) / duration * 60.0
+    wrapped_radians = crank_deg.max() <= 2 * math.pi + 0.01 and (np.diff(crank_deg) < -5.0).any()
+    if wrapped_radians or 0 < cadence < 5 and 10 <= cadence * 180 / math.pi <= 300:
+        raise InputDataError(f"{path}: crank_angle_deg runs {crank_deg.min():.3g} to {crank_deg.max():.3g}:"
+                             " it looks like radians; give the crank angle in degrees")
+    if 0 < cadence < 5 and 10 <= cadence * 1000 <= 300:
+        raise InputDataError(f"{path}: time_s runs {t[0]:g} to {t[-1]:g} with a cadence of {cadence:.3g} rpm:"
+                             " it looks like milliseconds; give the time in seconds")
+    if q1[-1] <= q1[0]:
+        raise InputDataError(f"{path}: the crank runs backwards (crank_angle_deg decreases over the trial)")
+    return cadence
+
+
+def trial_cutoff_hz(columns: dict, config: Config, path="trial") -> float:
+    """The low-pass cutoff [Hz] this trial is filtered at (config's, or the cadence rule's)."""
+    if config.trial.cutoff_hz is not None:
+        return config.trial.cutoff_hz
+    cadence = _mean_cadence_rpm(path, columns["time_s"], columns["crank_angle_deg"])
+    return default_cutoff_hz(cadence)
+
+
+def trial_motion(columns: dict, config: Config, path: str | Path = "trial"):
+    """(Motion, pedal forces (N, 4) [N]) of a trial's columns, after the checks of the samples."""
+    t = columns["time_s"]
+    step = _check_time(path, t)
+    _mean_cadence_rpm(path, t, columns["crank_angle_deg"])
+    rate, cutoff = 1.0 / step, trial_cutoff_hz(columns, config, path)
+    if cutoff / TWO_PASS_CORRECTION > NYQUIST_MARGIN * rate:
         raise InputDataError(f"{path}: sample rate {rate:.4g} Hz is too low for the filter cutoff"
-                             f" {cutoff:g} Hz (needs more than {cutoff / 0.802 / NYQUIST_MARGIN:.3g} Hz;"
+                             f" {cutoff:g} Hz (needs more than {cutoff / TWO_PASS_CORRECTION / NYQUIST_MARGIN:.3g} Hz;"
                              " lower [trial] cutoff_hz)")
     q1_raw = np.unwrap(np.radians(columns["crank_angle_deg"]))
-    if q1_raw[-1] <= q1_raw[0]:
-        raise InputDataError(f"{path}: the crank runs backwards (crank_angle_deg decreases over the trial)")
     q1 = lowpass(q1_raw, rate, cutoff)
     dq1, ddq1 = derivatives(q1, t)
     if (dq1 <= 0).any():
@@ -113,39 +110,40 @@ def trial_motion(columns: dict, config: Config, path: str | Path = "trial"):
     if math.floor(q1[-1] / (2 * math.pi)) - math.ceil(q1[0] / (2 * math.pi)) < 1:
         raise InputDataError(f"{path}: too short: it holds no full revolution from one top dead centre"
                              f" of the right pedal to the next ({np.degrees(q1[-1] - q1[0]):.0f}° in all)")
-    q, dq, ddq = [q1], [dq1], [ddq1]
-    for s, col in SIDES:
-        angle = _measured_foot_angle(columns, s, config, path)
-        if angle is None:
+    offsets = pedal_offsets(config)
+    q, dq, ddq, q_raw = [q1], [dq1], [ddq1], np.empty((len(t), 3))
+    q_raw[:, 0] = q1_raw
+    for s in SIDES:
+        measured = _measured_foot_angle(columns, s, offsets[s])
+        if measured is None:
             shift = 0.0 if s == "R" else math.pi  # eq. 5 (right), eq. 8 (left)
             beta, dbeta, ddbeta = foot_angle_curve(config.motion.foot_angle, q1 + shift, dq1, ddq1)
+            q_raw[:, FOOT_COLUMN[s]] = foot_angle_curve(config.motion.foot_angle, q1_raw + shift, 0.0, 0.0)[0]
         else:
-            beta = lowpass(angle, rate, cutoff)
+            q_raw[:, FOOT_COLUMN[s]] = measured
+            beta = lowpass(measured, rate, cutoff)
             dbeta, ddbeta = derivatives(beta, t)
         q.append(beta), dq.append(dbeta), ddq.append(ddbeta)
     motion = Motion(np.degrees(q1), t, np.column_stack(q), np.column_stack(dq), np.column_stack(ddq))
-    return motion, _trial_forces(columns, motion, rate, config)
+    forces = _global_forces(columns, q_raw, offsets, config)
+    if config.trial.filter_forces:
+        forces = lowpass(forces, rate, cutoff)
+    return motion, forces
 
 
-def _measured_foot_angle(columns, side, config, path):
+def _measured_foot_angle(columns, side, offset_deg):
+    """The measured foot angle q [rad] of one side (unwrapped), or None."""
     if f"foot_angle_{side}_deg" in columns:
         return np.unwrap(np.radians(columns[f"foot_angle_{side}_deg"]))
     if f"pedal_angle_{side}_deg" in columns:
-        offset = config.trial.pedal_offset_deg
-        if offset is None:
-            raise InputDataError(f"{path}: pedal_angle_{side}_deg needs [trial] pedal_offset_deg in the config"
-                                 " (the angle from the pedal line down to the ankle-spindle line)")
-        return np.unwrap(np.radians(90.0 + columns[f"pedal_angle_{side}_deg"] + offset))
+        return np.unwrap(np.radians(90.0 + columns[f"pedal_angle_{side}_deg"] + offset_deg))
     return None
 
 
-def _trial_forces(columns, motion: Motion, rate: float, config: Config) -> np.ndarray:
+def _global_forces(columns, q_raw, offsets, config) -> np.ndarray:
+    """The forces in global components, pedal-frame ones turned by the raw frame angles."""
     if "Fx_R" in columns:
-        forces = np.column_stack([columns[c] for c in FORCE_COLUMNS])
-    else:
-        fn_ft = np.column_stack([columns[c] for c in PEDAL_FRAME_COLUMNS])
-        forces = np.column_stack((*pedal_frame_to_global(fn_ft[:, 0], fn_ft[:, 1], motion.q[:, 1]),
-                                  *pedal_frame_to_global(fn_ft[:, 2], fn_ft[:, 3], motion.q[:, 2])))
-    if config.trial.filter_forces:
-        forces = lowpass(forces, rate, config.trial.cutoff_hz)
-    return forces
+        return np.column_stack([columns[c] for c in FORCE_COLUMNS])
+    fn_ft = np.column_stack([columns[c] for c in PEDAL_FRAME_COLUMNS])
+    return to_global(fn_ft, q_raw, offsets, config.pedal_forces.frame)
+

@@ -1,51 +1,94 @@
-"""Checks of config values: each raises ConfigError naming the file, the table and the key."""
+"""Checks of config values: each raises ConfigError naming the layer (file or --set), the
+table and the key. `r` is a layers.Reader over the merged tables."""
 
 from __future__ import annotations
 
-import difflib
 import math
 
 from .errors import ConfigError
 
 MAX_STEP_DEG = 10.0  # coarser grids do not resolve the cycle
-LENGTH_IN_MM_ABOVE = 3.0  # [m] a length above this was surely given in millimetres
+MAX_LENGTH_M = 3.0  # [m] a length above this was surely given in millimetres
 
 
-def check_bike(bike, where: str) -> None:
+def _name(path) -> str:
+    return f"[{'.'.join(path[:-1])}] {path[-1]}"
+
+
+def number(r, *path) -> float:
+    """A finite number at `path` (the embedded default provides every key)."""
+    if not r.has(*path):
+        raise ConfigError(f"{r.where(*path[:-1])}: [{'.'.join(path[:-1])}] missing key '{path[-1]}'")
+    value = r.get(*path)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{r.where(*path)}: {_name(path)} = {value!r}: expected a number")
+    if not math.isfinite(value):
+        raise ConfigError(f"{r.where(*path)}: {_name(path)} = {value}: must be finite")
+    return float(value)
+
+
+def optional(r, *path) -> float | None:
+    """A number at `path`, or None where no layer sets it."""
+    return number(r, *path) if r.has(*path) else None
+
+
+def choice(r, *path_and_options):
+    *path, options = path_and_options
+    value = r.get(*path)
+    if value not in options:
+        raise ConfigError(f"{r.where(*path)}: {_name(path)} = {value!r}: expected one of"
+                          f" {', '.join(repr(o) for o in options)}")
+    return value
+
+
+def flag(r, *path) -> bool:
+    value = r.get(*path)
+    if not isinstance(value, bool):
+        raise ConfigError(f"{r.where(*path)}: {_name(path)} = {value!r}: expected true or false")
+    return value
+
+
+def triple(r, *path) -> tuple[float, float, float]:
+    value = r.get(*path)
+    if (not isinstance(value, list) or len(value) != 3
+            or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
+        raise ConfigError(f"{r.where(*path)}: {_name(path)} = {value!r}: expected [A1, A2, A3] in rad")
+    if not all(math.isfinite(v) for v in value):
+        raise ConfigError(f"{r.where(*path)}: {_name(path)}: values must be finite")
+    return tuple(float(v) for v in value)
+
+
+def _metres(value: float, where: str, label: str) -> None:
+    if abs(value) > MAX_LENGTH_M:
+        raise ConfigError(f"{where}: {label} = {value}: lengths are in metres"
+                          f" (did you give millimetres? {value} mm = {value / 1000:g} m)")
+
+
+def check_bike(bike, r) -> None:
     for key in ("crank_length", "hip_height"):
-        positive(getattr(bike, key), where, f"[bike] {key}")
+        positive(getattr(bike, key), r.where("bike", key), f"[bike] {key}")
     for key in ("crank_inertia", "crank_mass"):
         if getattr(bike, key) < 0:
-            raise ConfigError(f"{where}: [bike] {key} = {getattr(bike, key)}: must not be negative")
+            raise ConfigError(f"{r.where('bike', key)}: [bike] {key} = {getattr(bike, key)}: must not be negative")
     for key in ("crank_length", "hip_height", "hip_setback"):
-        value = getattr(bike, key)
-        if abs(value) > LENGTH_IN_MM_ABOVE:
-            raise ConfigError(
-                f"{where}: [bike] {key} = {value}: lengths are in metres"
-                f" (did you give millimetres? {value} mm = {value / 1000:g} m)"
-            )
+        _metres(getattr(bike, key), r.where("bike", key), f"[bike] {key}")
 
 
 def check_segment(seg, where: str, name: str) -> None:
     for key in ("length", "mass", "com", "inertia"):
         positive(getattr(seg, key), where, f"{name} {key}")
-    if seg.length > LENGTH_IN_MM_ABOVE:
-        raise ConfigError(
-            f"{where}: {name} length = {seg.length}: lengths are in metres"
-            f" (did you give millimetres? {seg.length} mm = {seg.length / 1000:g} m)"
-        )
+    _metres(seg.length, where, f"{name} length")
     if seg.com > seg.length:
-        raise ConfigError(
-            f"{where}: {name} com = {seg.com} m lies outside the segment (length {seg.length} m)"
-        )
+        raise ConfigError(f"{where}: {name} com = {seg.com} m lies outside the segment (length {seg.length} m)")
 
 
-def check_motion(motion, where: str) -> None:
+def check_motion(motion, r) -> None:
+    where = r.where("motion", "cadence_rpm")
     if motion.cadence_rpm < 0:
         raise ConfigError(f"{where}: [motion] cadence_rpm = {motion.cadence_rpm}: must be >= 0")
     if motion.cadence_rpm > 300:
         raise ConfigError(f"{where}: [motion] cadence_rpm = {motion.cadence_rpm}: above 300 rpm")
-    step = motion.step_deg
+    step, where = motion.step_deg, r.where("motion", "step_deg")
     if not step > 0:
         raise ConfigError(f"{where}: [motion] step_deg = {step}: must be > 0")
     if step > MAX_STEP_DEG:
@@ -53,55 +96,7 @@ def check_motion(motion, where: str) -> None:
         raise ConfigError(f"{where}: [motion] step_deg = {step}: at most {MAX_STEP_DEG:g}°{hint}")
     n = 360.0 / step
     if abs(n - round(n)) > 1e-9 * n:
-        raise ConfigError(
-            f"{where}: [motion] step_deg = {step}: must divide 360 (e.g. 0.5, 1, 2, 5)"
-        )
-    if not all(math.isfinite(a) for a in motion.foot_angle):
-        raise ConfigError(f"{where}: [motion] foot_angle: values must be finite")
-
-
-def subtable(raw: dict, key: str, where: str, required=False, prefix="") -> dict:
-    if key not in raw:
-        if required:
-            raise ConfigError(f"{where}: missing table [{prefix}{key}]")
-        return {}
-    if not isinstance(raw[key], dict):
-        raise ConfigError(f"{where}: [{prefix}{key}] must be a table, not a value")
-    return raw[key]
-
-
-def check_keys(table: dict, allowed, where: str, label: str) -> None:
-    for key in table:
-        if key not in allowed:
-            close = difflib.get_close_matches(key, allowed, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else f" (expected one of {', '.join(allowed)})"
-            raise ConfigError(f"{where}: {label}unknown key '{key}'{hint}")
-
-
-def number(table: dict, key: str, where: str, name: str, default=None) -> float:
-    if key not in table:
-        if default is None:
-            raise ConfigError(f"{where}: [{name}] missing key '{key}'")
-        return float(default)
-    value = table[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{where}: [{name}] {key} = {value!r}: expected a number")
-    if not math.isfinite(value):
-        raise ConfigError(f"{where}: [{name}] {key} = {value}: must be finite")
-    return float(value)
-
-
-def triple(table: dict, key: str, where: str, default) -> tuple[float, float, float]:
-    if key not in table:
-        return default
-    value = table[key]
-    if (
-        not isinstance(value, list)
-        or len(value) != 3
-        or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
-    ):
-        raise ConfigError(f"{where}: [motion] {key} = {value!r}: expected [A1, A2, A3] in rad")
-    return tuple(float(v) for v in value)
+        raise ConfigError(f"{where}: [motion] step_deg = {step}: must divide 360 (e.g. 0.5, 1, 2, 5)")
 
 
 def positive(value: float, where: str, label: str) -> None:

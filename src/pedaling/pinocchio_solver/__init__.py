@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..closure import assemble_leg, wrap_pi
+from ..closure import assemble_legs, wrap_pi
 from ..config import Config
 from ..linkage import Linkage
 from ..motion import Motion
@@ -19,19 +19,19 @@ __all__ = ["PedalingModel", "build", "solve", "Solver"]
 class Solver:
     """The Pinocchio solver for one rider and bike: models, data and pools built once."""
 
-    def __init__(self, config: Config):
+    def __init__(self, config: Config, threads: int | None = None):
+        """`threads` for the batched RNEA runs (None: one per core)."""
         self.linkage = Linkage.from_config(config)
         self.pm = build(config)
-        self.kinematics = LoopKinematics(self.pm)
-        self.rnea = ReactionRNEA(self.pm)
+        self.kinematics = LoopKinematics(self.pm, threads)
+        self.rnea = ReactionRNEA(self.pm, threads)
 
     def closed_form_guess(self, motion: Motion) -> np.ndarray:
         """Starting configurations (N, nq): the closed-form assembly on the knee-forward branch
         (closure.py), with its reach check and near-extension warning."""
-        q_in, angles_deg = motion.q, motion.crank_angle_deg
-        t4, t5 = assemble_leg(self.linkage, "right", q_in[:, 0], q_in[:, 1], angles_deg)
-        t6, t7 = assemble_leg(self.linkage, "left", q_in[:, 0], q_in[:, 2], angles_deg)
-        return self.pm.configuration(joint_angles_from_absolute(*q_in.T, t4, t5, t6, t7))
+        q_in = motion.q
+        thetas = assemble_legs(self.linkage, q_in, motion.crank_angle_deg)
+        return self.pm.configuration(joint_angles_from_absolute(*q_in.T, *thetas))
 
     def solve(self, motion: Motion, pedal_forces: np.ndarray) -> Result:
         geometric = motion.with_reduced_crank()

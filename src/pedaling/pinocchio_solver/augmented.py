@@ -17,9 +17,6 @@ import os
 import numpy as np
 import pinocchio as pin
 
-# rneaInParallel's threads; a process that runs beside others on the cores (a sweep worker)
-# sets 1, or the threads outnumber the cores (measured: a 369-point sweep 3.7 s, against 1.8 s).
-THREADS = max(1, min(2, os.cpu_count() or 1))
 
 
 def reaction_model(model: pin.Model) -> pin.Model:
@@ -65,8 +62,11 @@ class BatchRNEA:
     """Generalized forces of `augmented` at the plain model's states, frame by frame in C++."""
 
     def __init__(self, model: pin.Model, augmented: pin.Model, threads: int | None = None):
+        """`threads`: rneaInParallel's threads (None: one per core). A process that runs beside
+        others on the cores (a sweep worker) passes 1, or the threads outnumber the cores
+        (measured: a 369-point sweep 3.7 s, against 1.8 s)."""
         self.augmented = augmented
-        self.threads = threads or THREADS
+        self.threads = threads or os.cpu_count() or 1
         self.pool = pin.ModelPool(augmented, self.threads)
         self.q_index = _indices(model, augmented, "nq", "idx_q")
         self.v_index = _indices(model, augmented, "nv", "idx_v")

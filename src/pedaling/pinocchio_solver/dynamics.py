@@ -14,18 +14,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..result import JOINT_BODIES
+from ..topology import JOINT, SIDES
 from .augmented import BatchRNEA
 from .model import JOINTS, PedalingModel
 
-PARENT_BODY = [JOINT_BODIES[name][0] for name in JOINTS]  # whose axes each slider has
+PARENT_BODY = [JOINT[name].proximal for name in JOINTS]  # whose axes each slider has
 
 
 def _pedal_share(joint: str) -> tuple[float, float]:
     """What a joint passes on of the pedal forces (F_R, F_L): its own leg's, minus both at the crank."""
-    if joint == "crank":
-        return (-1.0, -1.0)
-    return (1.0, 0.0) if joint.endswith("_R") else (0.0, 1.0)
+    side = JOINT[joint].side
+    return (-1.0, -1.0) if side is None else tuple(float(s == side) for s in SIDES)
 
 
 PEDAL_SHARE = np.array([_pedal_share(j) for j in JOINTS])  # (7 joints, 2 sides)
@@ -36,11 +35,11 @@ class ReactionRNEA(BatchRNEA):
     `slider_v` are the columns of each joint's own generalized force and of its slider's x
     and y, `plain_v` the joint's column in the plain model."""
 
-    def __init__(self, pm: PedalingModel):
+    def __init__(self, pm: PedalingModel, threads: int | None = None):
         for j in range(1, pm.model.njoints):  # so that a slider's axes are its parent body's
             if not np.array_equal(pm.model.jointPlacements[j].rotation, np.eye(3)):
                 raise ValueError(f"joint {pm.model.names[j]} is placed with a rotation: the reactions assume none")
-        super().__init__(pm.model, pm.reaction_model)
+        super().__init__(pm.model, pm.reaction_model, threads)
         self.moment_v = [self.idx_v(name) for name in JOINTS]
         self.slider_v = [self.xy_v(f"{name}_slider") for name in JOINTS]  # (7, 2)
         self.plain_v = [pm.idx_v(name) for name in JOINTS]

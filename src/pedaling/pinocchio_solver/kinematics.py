@@ -42,7 +42,7 @@ class LoopKinematics:
     """Pinocchio data and constraint data for one model, reused frame after frame, and the
     accelerometer model's batched RNEA."""
 
-    def __init__(self, pm: PedalingModel):
+    def __init__(self, pm: PedalingModel, threads: int | None = None):
         self.pm = pm
         self.model = pm.model
         self.data = pm.model.createData()
@@ -55,7 +55,7 @@ class LoopKinematics:
         # The position errors are views into the constraint datas, rewritten by each calc.
         self.errors = [d.extract().constraint_position_error for d in self.cdata]
         self.loops = (self.model, self.data, *self.constraints, *self.cdata)
-        self.accelerometers = BatchRNEA(pm.model, pm.accelerometer_model)
+        self.accelerometers = BatchRNEA(pm.model, pm.accelerometer_model, threads)
         # per loop: the x, y columns of its crank pin's and its spindle's accelerometers
         self.accelerometer_v = {side: [self.accelerometers.xy_v(f"{point}_a") for point in points]
                                 for side, points in LOOP_POINTS.items()}

@@ -16,11 +16,11 @@ import numpy as np
 import pinocchio as pin
 
 from ..config import Config
+from ..topology import JOINT_NAMES as JOINTS
+from ..topology import LEG_JOINT_NAMES as LEGS
 from .augmented import accelerometer_model, reaction_model
 from .urdf import urdf_text
 
-JOINTS = ("crank", "hip_R", "knee_R", "ankle_R", "hip_L", "knee_L", "ankle_L")
-LEGS = {"R": ("hip_R", "knee_R", "ankle_R"), "L": ("hip_L", "knee_L", "ankle_L")}
 LOOP_POINTS = {"R": ("pin_R", "spindle_R"), "L": ("pin_L", "spindle_L")}  # (joint1, joint2) frames
 IN_PLANE_ROWS = 2  # rows x, y of a point constraint; z is identically zero in this model
 # Absolute angles (q1, q2, q3, theta4..theta7) are minus sums of joint rotations from the ground.

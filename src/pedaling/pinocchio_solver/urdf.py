@@ -15,14 +15,21 @@ VISUAL_LEFT_OFFSET behind the plane (−z), its dynamics stay in the plane z = 0
 from __future__ import annotations
 
 from ..config import Config
-from ..linkage import SIDE_SUFFIX
+from ..topology import SIDE_WORDS, SIDES
 
 VISUAL_LEFT_OFFSET = 0.12  # [m] behind the sagittal plane, for the left leg's visuals
 RADIUS = {"thigh": 0.045, "shank": 0.035, "foot": 0.025}  # [m] visual radii
 
 
+# Other tools (MuJoCo, and so PyBullet or Gazebo; Simbody) refuse a moving body without mass or
+# inertia; an exported massless crank gets these, on its axis, which change no joint moment.
+EXPORT_MIN_CRANK_MASS = 1e-3  # [kg]
+EXPORT_MIN_CRANK_INERTIA = 1e-6  # [kg·m²]
+
+
 def _f(x: float) -> str:
-    return f"{x:.17g}"
+    """The shortest text that reads back to the same double (0.102, not 0.10200000000000001)."""
+    return repr(float(x))
 
 
 def _inertial(mass: float, com_y: float, izz: float) -> str:
@@ -52,9 +59,15 @@ def _marker(name: str, parent: str, y: float) -> str:
             f'<child link="{name}"/><origin xyz="0 {_f(y)} 0"/></joint>\n')
 
 
-def urdf_text(config: Config) -> str:
-    """The URDF of the config's rider and bike (SI units, x forward, y up, z lateral)."""
+def urdf_text(config: Config, for_export: bool = False) -> str:
+    """The URDF of the config's rider and bike (SI units, x forward, y up, z lateral);
+    `for_export` gives a massless crank the negligible EXPORT_MIN_CRANK_* mass and inertia
+    that other tools need (the solver's own model keeps the config's values)."""
     bike = config.bike
+    crank_mass, crank_inertia = bike.crank_mass, bike.crank_inertia
+    if for_export:
+        crank_mass = max(crank_mass, EXPORT_MIN_CRANK_MASS)
+        crank_inertia = max(crank_inertia, EXPORT_MIN_CRANK_INERTIA)
     half = bike.crank_length
     parts = [
         '<?xml version="1.0"?>\n',
@@ -66,7 +79,7 @@ def urdf_text(config: Config) -> str:
         '  <material name="crank"><color rgba="0.25 0.25 0.25 1"/></material>\n',
         '  <link name="ground"/>\n',
         '  <link name="crank">\n',
-        _inertial(bike.crank_mass, 0.0, bike.crank_inertia),
+        _inertial(crank_mass, 0.0, crank_inertia),
         f'    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="{_f(0.6 * half)}"'
         ' length="0.01"/></geometry><material name="crank"/></visual>\n',
         _rod_visual(half, 0.012, 0.02, "crank"),
@@ -76,10 +89,10 @@ def urdf_text(config: Config) -> str:
         _marker("pin_L", "crank", -half),
     ]
     hip = (-bike.hip_setback, bike.hip_height)
-    for side in ("right", "left"):
-        s = SIDE_SUFFIX[side]
-        leg = config.leg(side)
-        z = 0.0 if side == "right" else -VISUAL_LEFT_OFFSET
+    for s in SIDES:
+        side = SIDE_WORDS[s]  # the material's name
+        leg = config.leg(s)
+        z = 0.0 if s == "R" else -VISUAL_LEFT_OFFSET
         chain = (("hip", "ground", "thigh", hip), ("knee", "thigh", "shank", (0.0, leg.thigh.length)),
                  ("ankle", "shank", "foot", (0.0, leg.shank.length)))
         for joint, parent, child, xyz in chain:

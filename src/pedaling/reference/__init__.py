@@ -8,12 +8,12 @@ from ..config import Config
 from ..linkage import Linkage
 from ..motion import Motion
 from ..result import Result
+from ..topology import JOINTS as TOPOLOGY
 from .dynamics import JOINTS, inverse_dynamics
 from .kinematics import solve_kinematics
 
 # The paper's joint-force names (see dynamics.py) and the CONVENTIONS joint names.
-CONVENTIONS_NAME = {"R1": "crank", "R5": "hip_R", "R45": "knee_R", "R24": "ankle_R",
-                    "R7": "hip_L", "R67": "knee_L", "R36": "ankle_L"}
+CONVENTIONS_NAME = {j.paper: j.name for j in TOPOLOGY}
 
 
 def body_angles(q, theta) -> np.ndarray:

@@ -19,16 +19,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..linkage import CRANK, FOOT_L, FOOT_R, GROUND, SHANK_L, SHANK_R, THIGH_L, THIGH_R, Linkage
+from ..linkage import Linkage
 from ..points import Points, cross
+from ..topology import CRANK, FOOT_L, FOOT_R, GROUND, SHANK_L, SHANK_R, THIGH_L, THIGH_R
+from ..topology import JOINTS as TOPOLOGY
 
-# (proximal, distal) body of each joint, in the unknowns' order, and the point each sits at.
-JOINTS = (
-    ("R1", GROUND, CRANK), ("R24", SHANK_R, FOOT_R), ("R36", SHANK_L, FOOT_L),
-    ("R45", THIGH_R, SHANK_R), ("R5", GROUND, THIGH_R), ("R7", GROUND, THIGH_L),
-    ("R67", THIGH_L, SHANK_L),
-)
-JOINT_POINTS = ("crank_axis", "ankle_R", "ankle_L", "knee_R", "hip_R", "hip_L", "knee_L")
+# The joints in the unknowns' order (the paper's force names), each (name, proximal, distal).
+_BY_PAPER = {j.paper: j for j in TOPOLOGY}
+JOINTS = tuple((p, _BY_PAPER[p].proximal, _BY_PAPER[p].distal) for p in ("R1", "R24", "R36", "R45", "R5", "R7", "R67"))
+JOINT_POINTS = tuple(_BY_PAPER[p].point for p, _, _ in JOINTS)
 BODIES = (CRANK, FOOT_R, FOOT_L, SHANK_R, THIGH_R, SHANK_L, THIGH_L)  # equation rows
 COM_POINTS = ("crank_axis", "com_foot_R", "com_foot_L", "com_shank_R", "com_thigh_R",
               "com_shank_L", "com_thigh_L")  # the crank's centre of mass is on its axis

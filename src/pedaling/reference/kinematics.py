@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..closure import assemble_leg, wrap
+from ..closure import assemble_legs, wrap
 from ..errors import ConvergenceError
 from ..linkage import Linkage
 
@@ -140,9 +140,7 @@ def solve_kinematics(lk: Linkage, q, dq, ddq, angles_deg=None):
     Newton-Raphson starts from the closed-form assembly on the knee-forward branch (exact for
     this planar geometry, so it meets the tolerance in at most one step) at every frame.
     """
-    t4, t5 = assemble_leg(lk, "right", q[:, 0], q[:, 1], angles_deg)
-    t6, t7 = assemble_leg(lk, "left", q[:, 0], q[:, 2], angles_deg)
-    theta, _ = newton_raphson(lk, q, np.column_stack((t4, t5, t6, t7)))
+    theta, _ = newton_raphson(lk, q, np.column_stack(assemble_legs(lk, q, angles_deg)))
     theta = wrap(theta)
     J, B = jacobian_J(lk, theta), jacobian_B(lk, q)
     J_inv = inverse_J(J)

@@ -6,19 +6,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # no pyplot: no backend switched, none needed
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from pedaling.result import Result
+from pedaling.topology import ANATOMICAL as _ANATOMICAL
+from pedaling.topology import LEG_JOINTS as JOINTS
+from pedaling.topology import SIDE_WORDS, SIDES, segment_angle
 
-from pedaling.result import Result  # noqa: E402
-
-SEGMENTS = {"R": (("q2", "foot"), ("theta4", "shank"), ("theta5", "thigh")),
-            "L": (("q3", "foot"), ("theta6", "shank"), ("theta7", "thigh"))}
-JOINTS = ("hip", "knee", "ankle")
-ANATOMICAL = (("hip_extension", "hip extension"), ("knee_extension", "knee extension"),
-              ("ankle_plantarflexion", "ankle plantarflexion"))
+SEGMENTS = {s: tuple((segment_angle(s, name), name) for name in ("foot", "shank", "thigh")) for s in SIDES}
+ANATOMICAL = tuple((name, name.replace("_", " ")) for name in _ANATOMICAL)
 COLOURS = ("#d95319", "#0072bd", "#77ac30", "#7e2f8e")
 EXTENSOR, FLEXOR = "#2ca02c", "#9467bd"
 SIDE_COLOURS = {"R": ("#d95319", "#7f2704"), "L": ("#0072bd", "#08306b")}  # as in the scene
@@ -37,6 +34,11 @@ class Series:
             s = scale * self.sd[name]
             ax.fill_between(x, y - s, y + s, color=colour, alpha=0.2, linewidth=0)
         return line
+
+
+def _subplots(*args, figsize, **kw):
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*args, **kw)
 
 
 def crank_axis(ax, ylabel: str) -> None:
@@ -59,13 +61,12 @@ def _finish(fig, axes, out: Path, name: str, xlabel: str = "crank angle [deg]") 
     paths = [out / f"{name}.{ext}" for ext in ("png", "pdf")]
     for path in paths:
         fig.savefig(path, dpi=150)
-    plt.close(fig)
     return paths
 
 
 def kinematics_figure(series: list[Series], side: str, out: Path) -> list[Path]:
     """Segment angles, rates and accelerations of one leg (the paper's figures 4 and 5)."""
-    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    fig, axes = _subplots(3, 1, figsize=(7, 8), sharex=True)
     for (name, segment), colour in zip(SEGMENTS[side], COLOURS):
         for s, style in zip(series, ("-", "--", ":")):
             label = f"{segment} ({name})" + (f", {s.label}" if len(series) > 1 else "")
@@ -73,14 +74,14 @@ def kinematics_figure(series: list[Series], side: str, out: Path) -> list[Path]:
                 s.band(ax, prefix + name, colour, scale, linestyle=style, label=label)
     for ax, unit in zip(axes, ("angle [deg]", "angular velocity [deg/s]", "angular acceleration [deg/s²]")):
         crank_axis(ax, unit)
-    axes[0].set_title(f"{'Right' if side == 'R' else 'Left'} leg kinematics (absolute angles, clockwise from vertical)")
+    axes[0].set_title(f"{SIDE_WORDS[side].capitalize()} leg kinematics (absolute angles, clockwise from vertical)")
     axes[0].legend(fontsize=7, ncol=2)
     return _finish(fig, axes, out, f"kinematics_{side}")
 
 
 def torques_figure(series: list[Series], out: Path) -> list[Path]:
     """Net joint torques M (proximal on distal, counter-clockwise +) and the crank torque (fig. 6)."""
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    fig, axes = _subplots(2, 2, figsize=(10, 7), sharex=True)
     panels = [("M_crank", "crank")] + [(f"M_{j}", j) for j in JOINTS]
     for ax, (name, title) in zip(axes.ravel(), panels):
         for s, colour in zip(series, COLOURS):
@@ -97,7 +98,7 @@ def torques_figure(series: list[Series], out: Path) -> list[Path]:
 
 def anatomical_figure(series: list[Series], out: Path, side: str = "R") -> list[Path]:
     """Anatomical moments, extensor positive, the area shaded green (extensor) or purple (flexor)."""
-    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    fig, axes = _subplots(3, 1, figsize=(7, 8), sharex=True)
     for ax, (name, title) in zip(axes, ANATOMICAL):
         for i, (s, colour) in enumerate(zip(series, ("black",) + COLOURS)):
             x, y = s.result["crank_angle_deg"], s.result[f"{name}_{side}"]
@@ -107,7 +108,7 @@ def anatomical_figure(series: list[Series], out: Path, side: str = "R") -> list[
             s.band(ax, f"{name}_{side}", colour, linestyle="-" if i == 0 else "--")
         crank_axis(ax, f"{title} [N·m]")
         ax.legend(fontsize=7, loc="upper right")
-    axes[0].set_title(f"{'Right' if side == 'R' else 'Left'} leg: anatomical moments (extensor +)")
+    axes[0].set_title(f"{SIDE_WORDS[side].capitalize()} leg: anatomical moments (extensor +)")
     return _finish(fig, axes, out, f"anatomical_moments_{side}")
 
 
@@ -115,7 +116,7 @@ def powers_figure(series: list[Series], out: Path) -> list[Path]:
     """Hip, knee and ankle power of both legs stacked, against the crank power."""
     s = series[0].result
     x = s["crank_angle_deg"]
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = _subplots(figsize=(8, 4.5))
     parts = [sum(s[f"P_{j}_{side}"] for side in ("R", "L")) for j in JOINTS]
     for sign in (1, -1):
         base = np.zeros_like(x)
@@ -137,7 +138,7 @@ def powers_figure(series: list[Series], out: Path) -> list[Path]:
 def pedal_clock(series: list[Series], crank_length: float, out: Path, every_deg: float = 15.0,
                 metres_per_newton: float = 0.0005) -> list[Path]:
     """The pedal force of each foot drawn at its pedal every 15° around the crank circle."""
-    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    fig, ax = _subplots(figsize=(6.5, 6.5))
     circle = np.linspace(0, 2 * np.pi, 200)
     ax.plot(crank_length * np.sin(circle), crank_length * np.cos(circle), color="0.6")
     reach = crank_length
@@ -151,7 +152,7 @@ def pedal_clock(series: list[Series], crank_length: float, out: Path, every_deg:
             py = sign * crank_length * np.cos(r["q1"][pick])
             fx, fy = r[f"Fx_{side}"][pick], r[f"Fy_{side}"][pick]
             ax.quiver(px, py, fx, fy, angles="xy", scale_units="xy", scale=1 / metres_per_newton,
-                      color=colour, width=width, label=f"{s.label}, {'right' if side == 'R' else 'left'} foot")
+                      color=colour, width=width, label=f"{s.label}, {SIDE_WORDS[side]} foot")
             reach = max(reach, np.abs(px + metres_per_newton * fx).max(), np.abs(py + metres_per_newton * fy).max())
     ax.set_xlim(-1.05 * reach, 1.05 * reach)
     ax.set_ylim(-1.05 * reach, 1.05 * reach)

@@ -20,7 +20,7 @@ import pedaling
 from pedaling.pinocchio_solver import build
 from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute
 from pedaling.pinocchio_solver.urdf import VISUAL_LEFT_OFFSET, urdf_text
-from pedaling.result import ANGLE_NAMES
+from pedaling.topology import ANGLE_NAMES
 
 ROOT = "pedaling"
 FORCE_SCALE = 0.001  # [m per N] arrow length

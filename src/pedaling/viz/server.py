@@ -1,5 +1,6 @@
 """The live scene: a meshcat server of our own, tied to this process's life.
 
+The server listens on 127.0.0.1 unless `host` says otherwise (meshcat_server.py).
 meshcat 0.3.2 starts its server with an atexit hook only, so a killed parent leaves the
 server holding its ports. Here the server is started as a child that the kernel signals when
 its parent dies (Linux prctl PR_SET_PDEATHSIG), and it is stopped on Ctrl-C, SIGTERM and exit.
@@ -29,9 +30,10 @@ def _die_with_parent() -> None:  # runs in the child between fork and exec
 class MeshcatServer:
     """A meshcat-server child process; `zmq_url` to drive it, `web_url` to open it."""
 
-    def __init__(self, timeout: float = 20.0):
+    def __init__(self, timeout: float = 20.0, host: str = "127.0.0.1", port: int | None = None):
+        command = [sys.executable, "-u", "-m", "pedaling.viz.meshcat_server", "--host", host]
         self.process = subprocess.Popen(
-            [sys.executable, "-u", "-m", "meshcat.servers.zmqserver"],
+            command + (["--port", str(port)] if port else []),
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
             preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None,
         )
@@ -65,7 +67,7 @@ class MeshcatServer:
         self.stop()
 
 
-def serve(config, result, open_browser: bool, out=print) -> None:
+def serve(config, result, open_browser: bool, out=print, host: str = "127.0.0.1", port: int | None = None) -> None:
     """Start a server, draw the scene and play the cycle; serve until Ctrl-C or SIGTERM."""
     import meshcat
 
@@ -73,7 +75,7 @@ def serve(config, result, open_browser: bool, out=print) -> None:
 
     previous = signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
     try:
-        with MeshcatServer() as server:
+        with MeshcatServer(host=host, port=port) as server:
             with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its own URL banner
                 vis = meshcat.Visualizer(zmq_url=server.zmq_url)
             show(vis, config, result)

@@ -1,0 +1,63 @@
+"""The `pedaling` command: a thin layer over the library, one module per command.
+
+User mistakes (a PedalingError, or a wrong argument) print one line, ``error: <message>``, on
+stderr and exit 2, with no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import warnings
+
+from .. import __version__
+from ..errors import PedalingError
+from . import compare, export, figures, init, solve, sweep, view
+from .options import config_parent, cycle_parent, solver_parent, trial_parent
+
+COMMANDS = (solve, compare, view, sweep, figures, export, init)
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with its errors as one line and exit code 2."""
+
+    def error(self, message):
+        raise PedalingError(f"{message} (see: {self.prog} --help)")
+
+
+class Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    pass
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="pedaling", description="Net joint torques of seated pedalling by inverse"
+                    " dynamics of a planar closed-loop linkage.", formatter_class=Formatter)
+    parser.add_argument("--version", action="version", version=f"pedaling {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    parents = {"config": config_parent(), "cycle": cycle_parent(), "solver": solver_parent(),
+               "trial": trial_parent(), "formatter": Formatter}
+    for command in COMMANDS:
+        command.add(sub, parents)
+    return parser
+
+
+def main(argv=None) -> int:
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            args = build_parser().parse_args(argv)
+            return args.run(args)
+    except PedalingError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # the reader left (`pedaling solve | head`): not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"warning: {message}", file=sys.stderr)

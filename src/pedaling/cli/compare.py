@@ -1,0 +1,34 @@
+"""`pedaling compare`: both solvers side by side, the largest difference per column."""
+
+from __future__ import annotations
+
+from ..compare import differences, format_differences
+from ..solving import solve
+from .options import config_from_args
+
+HELP = "both solvers side by side, largest difference per column"
+EXAMPLE = """examples:
+  pedaling compare
+  pedaling compare --config rider.toml --cadence 90"""
+
+
+def add(sub, parents) -> None:
+    p = sub.add_parser("compare", help=HELP, description=f"{HELP}: exit 1 if any column differs by more"
+                       " than its tolerance.", epilog=EXAMPLE, parents=[parents["config"], parents["cycle"]],
+                       formatter_class=parents["formatter"])
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    config = config_from_args(args)
+    a = solve(config, "pinocchio", forces=args.forces)
+    b = solve(config, "reference", forces=args.forces)
+    rows = differences(a, b)
+    print(f"pinocchio vs reference, {config.describe()}, {len(a)} frames")
+    print(format_differences(rows))
+    failed = [name for name, diff, tol in rows if diff > tol]
+    if failed:
+        print(f"{len(failed)} column(s) exceed their tolerance: {', '.join(failed)}")
+        return 1
+    print(f"all {len(rows)} columns within tolerance")
+    return 0

@@ -1,0 +1,57 @@
+"""`pedaling urdf` and `pedaling export-opensim`: the model for other tools."""
+
+from __future__ import annotations
+
+import sys
+
+from ..sources import load_source
+from .options import Once, check_out, check_out_folder, config_from_args
+
+URDF_HELP = "write the URDF of the open tree for a config"
+OSIM_HELP = "the model, motion and pedal loads as OpenSim files"
+
+
+def add(sub, parents) -> None:
+    p = sub.add_parser("urdf", help=URDF_HELP, description=f"{URDF_HELP} (a massless crank gets 1 g and"
+                       " 1e-6 kg·m² on its axis, which other tools need and no moment feels).",
+                       epilog="example:\n  pedaling urdf --config rider.toml --out rider.urdf",
+                       parents=[parents["config"]], formatter_class=parents["formatter"])
+    p.add_argument("--out", metavar="FILE", action=Once, help="output file (default: standard output)")
+    p.set_defaults(run=run_urdf)
+    p = sub.add_parser("export-opensim", help=OSIM_HELP, description=f"{OSIM_HELP}, for OpenSim's"
+                       " Inverse Dynamics.", epilog="examples:\n  pedaling export-opensim --out osim/\n"
+                       "  pedaling export-opensim --trial trial.csv --out osim/",
+                       parents=[parents["config"], parents["cycle"], parents["solver"], parents["trial"]],
+                       formatter_class=parents["formatter"])
+    p.add_argument("--out", required=True, metavar="DIR", action=Once, help="folder for the files")
+    p.set_defaults(run=run_osim)
+
+
+def run_urdf(args) -> int:
+    from ..pinocchio_solver.urdf import urdf_text
+    from ..writing import write_text_atomic
+
+    check_out(args.out)
+    text = urdf_text(config_from_args(args), for_export=True)
+    if args.out:
+        write_text_atomic(args.out, text)
+        print(f"wrote {args.out}")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def run_osim(args) -> int:
+    from ..opensim_export import export_opensim
+    from ..solving import solve_trial
+
+    check_out_folder(args.out)
+    config = config_from_args(args)
+    if args.trial:
+        result, periodic = solve_trial(config, args.trial, args.solver).samples, False
+    else:
+        result, periodic = load_source(config, None, args.solver, args.forces).result, True
+    for path in export_opensim(config, result, args.out, periodic=periodic):
+        print(f"wrote {path}")
+    print(f"run OpenSim's Inverse Dynamics in {args.out}: opensim-cmd run-tool inverse_dynamics_setup.xml")
+    return 0

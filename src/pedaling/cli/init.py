@@ -1,0 +1,43 @@
+"""`pedaling init`: an annotated config template of every key."""
+
+from __future__ import annotations
+
+import sys
+
+from ..errors import PedalingError
+from ..summary import format_segments
+from ..template import config_template
+from .options import Once, check_out, config_from_args
+
+HELP = "write an annotated config of every key, its unit and its value"
+EXAMPLE = """examples:
+  pedaling init --out rider.toml              # the embedded default, every key explained
+  pedaling init --config rider.toml           # the segment table of a config, and its template"""
+
+
+def add(sub, parents) -> None:
+    p = sub.add_parser("init", help=HELP, description=f"{HELP}; run as it is, it reproduces the config.",
+                       epilog=EXAMPLE, parents=[parents["config"]], formatter_class=parents["formatter"])
+    p.add_argument("--out", metavar="TOML", action=Once, help="write it here (default: standard output);"
+                   " an existing file is not overwritten")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from ..writing import write_text_atomic
+
+    check_out(args.out)
+    if args.out and Path(args.out).exists():
+        raise PedalingError(f"{args.out}: exists; pedaling init does not overwrite a config")
+    config = config_from_args(args)
+    text = config_template(config)
+    if args.config or args.sets:
+        print(format_segments(config), file=sys.stderr if not args.out else sys.stdout)
+    if args.out:
+        write_text_atomic(args.out, text)
+        print(f"wrote {args.out}")
+    else:
+        sys.stdout.write(text)
+    return 0

@@ -1,0 +1,90 @@
+"""Options shared by the commands (argparse parent parsers) and the config they build."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..config import load_config
+from ..errors import PedalingError
+from ..solving import DEFAULT_SOLVER, SOLVERS
+from ..writing import check_writable
+
+
+class Once(argparse.Action):
+    """A single-valued option: giving it twice is an error, not a silent override."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if getattr(namespace, f"_seen_{self.dest}", False):
+            raise PedalingError(f"{option_string} given twice: it takes one value")
+        setattr(namespace, f"_seen_{self.dest}", True)
+        setattr(namespace, self.dest, values)
+
+
+def config_parent() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--config", type=Path, action=Once, metavar="TOML",
+                   help="rider and bike config; holds only what differs from the embedded default"
+                        " (default: the embedded default case, the Park et al. 2022 rider)")
+    p.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE", dest="sets",
+                   help="change one config key, after the file (repeatable): --set bike.hip_height=0.69")
+    return p
+
+
+def cycle_parent() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--forces", type=Path, action=Once, metavar="CSV",
+                   help="pedal-force profile over one cycle (default: the config's, else the embedded"
+                        " Park et al. mean); columns crank_angle_deg and Fx_R..Fy_L or Fn_R..Ft_L [N]")
+    p.add_argument("--cadence", type=float, action=Once, metavar="RPM",
+                   help="cadence [rpm] (default: [motion] cadence_rpm; not with --trial)")
+    p.add_argument("--step", type=float, action=Once, metavar="DEG",
+                   help="crank-angle step of the grid [deg] (default: [motion] step_deg, 1)")
+    p.add_argument("--power", type=float, action=Once, metavar="W",
+                   help="scale the pedal forces to this mean crank power [W] ([pedal_forces] power_w)")
+    return p
+
+
+def solver_parent() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--solver", choices=list(SOLVERS), default=DEFAULT_SOLVER, action=Once,
+                   help=f"which solver (default: {DEFAULT_SOLVER}); both agree to rounding")
+    return p
+
+
+def trial_parent() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--trial", type=Path, action=Once, metavar="CSV",
+                   help="a measured trial (time series of crank angle and pedal forces) instead of the"
+                        " periodic cycle")
+    return p
+
+
+def config_from_args(args):
+    """The config of --config with --set, --cadence, --step and --power applied, in that order."""
+    sets = list(getattr(args, "sets", []))
+    for flag, key in (("cadence", "motion.cadence_rpm"), ("step", "motion.step_deg"),
+                      ("power", "pedal_forces.power_w")):
+        value = getattr(args, flag, None)
+        if value is not None:
+            sets.append(f"{key}={value!r}")
+    if getattr(args, "trial", None) is not None:
+        for flag in ("cadence", "forces", "power"):
+            if getattr(args, flag, None) is not None:
+                raise PedalingError(f"--{flag} does not go with --trial: the trial holds its own"
+                                    f" {'cadence' if flag == 'cadence' else 'pedal forces'}")
+    return load_config(getattr(args, "config", None), sets)
+
+
+def check_out(path, what="file"):
+    """An --out that cannot be written is an error before any work."""
+    if path is not None:
+        check_writable(path, what)
+
+
+def check_out_folder(path) -> None:
+    """--out for a folder of outputs: an existing file there is an error before any work."""
+    if path is not None and Path(path).exists() and not Path(path).is_dir():
+        raise PedalingError(f"{path}: exists and is not a folder (--out takes a folder here)")
+    if path is not None and not Path(path).exists() and not Path(path).parent.is_dir():
+        raise PedalingError(f"{path}: folder {Path(path).parent} does not exist")

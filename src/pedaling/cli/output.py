@@ -1,0 +1,26 @@
+"""Writing a table from the CLI, with a progress bar for long ones."""
+
+from __future__ import annotations
+
+import contextlib
+
+from ..progress import ProgressBar
+
+
+@contextlib.contextmanager
+def progress_bar(label: str):
+    """A progress(done, total) callable that draws a bar on a terminal (nothing elsewhere)."""
+    with ProgressBar(label) as bar:
+        yield bar.update
+
+
+def write(table, path, what: str) -> None:
+    """Write a table to `path` (if given), atomically, and say so; a long one shows a bar."""
+    if not path:
+        return
+    if len(table) > 50_000 and not str(path).lower().endswith(".xlsx"):
+        with progress_bar(f"writing {path}") as bar:
+            table.write(path, progress=bar)
+    else:
+        table.write(path)
+    print(f"wrote {path} ({what})")

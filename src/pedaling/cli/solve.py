@@ -1,0 +1,66 @@
+"""`pedaling solve`: the torques over one cycle, or over a measured trial."""
+
+from __future__ import annotations
+
+from ..errors import PedalingError
+from ..solving import solve, solve_trial
+from ..summary import format_metrics, format_segments, format_summary, inputs_line
+from .options import check_out, config_from_args
+from .output import progress_bar, write
+
+HELP = "joint torques over one crank cycle (or a measured trial)"
+EXAMPLE = """examples:
+  pedaling solve                                  # the embedded default case, summary only
+  pedaling solve --set bike.hip_height=0.69 --out result.csv
+  pedaling solve --config rider.toml --forces forces.csv --cadence 90
+  pedaling solve --trial trial.csv --out samples.csv --cycles-out cycles.csv"""
+
+
+def add(sub, parents) -> None:
+    p = sub.add_parser("solve", help=HELP, description=f"{HELP}.", epilog=EXAMPLE,
+                       parents=[parents["config"], parents["cycle"], parents["solver"], parents["trial"]],
+                       formatter_class=parents["formatter"])
+    p.add_argument("--out", metavar="CSV", help="write the result table here (one row per frame, or"
+                   " per sample for a trial; .xlsx for Excel)")
+    p.add_argument("--cycles-out", metavar="CSV", help="with --trial: mean and SD per crank angle")
+    p.add_argument("--verbose", action="store_true", help="also print the segment parameters used")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    check_out(args.out)
+    check_out(args.cycles_out)
+    config = config_from_args(args)
+    if args.trial:
+        return _trial(args, config)
+    if args.cycles_out:
+        raise PedalingError("--cycles-out goes with --trial")
+    result = solve(config, args.solver, forces=args.forces)
+    print(inputs_line(config, args.solver, len(result), forces=args.forces))
+    if args.verbose:
+        print(format_segments(config))
+    print(format_summary(result))
+    print(format_metrics(result))
+    write(result, args.out, f"{len(result)} rows, {len(result.names)} columns")
+    return 0
+
+
+def _trial(args, config) -> int:
+    from ..trial import read_trial, trial_cutoff_hz
+
+    with progress_bar("solving") as bar:
+        trial = solve_trial(config, args.trial, args.solver, progress=bar)
+    samples, cycles = trial.samples, trial.cycles
+    duration = samples["time_s"][-1] - samples["time_s"][0]
+    cutoff = trial_cutoff_hz(read_trial(args.trial, config), config, args.trial)
+    print(inputs_line(config, args.solver, len(samples), trial=args.trial, cutoff_hz=cutoff))
+    print(f"{len(samples)} samples over {duration:.2f} s, {cycles.describe()}")
+    if args.verbose:
+        print(format_segments(config))
+    print("cycle mean:")
+    mean = cycles.mean_result()
+    print(format_summary(mean))
+    print(format_metrics(mean))
+    write(samples, args.out, f"{len(samples)} rows, one per sample")
+    write(cycles, args.cycles_out, f"mean and SD over {cycles.count} cycles per crank angle")
+    return 0

@@ -1,0 +1,48 @@
+"""`pedaling view`: the linkage animated in a meshcat browser scene, live or as a page."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from ..solving import solve
+from .options import Once, check_out, config_from_args
+
+HELP = "the linkage animated in a meshcat browser scene"
+EXAMPLE = """examples:
+  pedaling view                          # live on http://127.0.0.1:7000/static/, Ctrl-C stops it
+  pedaling view --html scene.html        # a self-contained page, no server
+  pedaling view --host 0.0.0.0 --port 7000   # share it on the network, on purpose"""
+
+
+def add(sub, parents) -> None:
+    p = sub.add_parser("view", help=HELP, description=f"{HELP}.", epilog=EXAMPLE,
+                       parents=[parents["config"], parents["cycle"], parents["solver"]],
+                       formatter_class=parents["formatter"])
+    p.add_argument("--no-browser", action="store_true",
+                   help="only print the URL (the default on a machine with no display)")
+    p.add_argument("--html", metavar="FILE", action=Once, help="write a self-contained page and exit")
+    p.add_argument("--host", default="127.0.0.1", action=Once,
+                   help="address the scene's web server listens on (default 127.0.0.1: this machine"
+                        " only; 0.0.0.0 lets anyone on the network open the scene)")
+    p.add_argument("--port", type=int, default=None, action=Once,
+                   help="its port (default: the first free from 7000)")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    check_out(args.html)
+    config = config_from_args(args)
+    result = solve(config, args.solver, forces=args.forces)
+    if args.html:
+        from ..viz import standalone_html
+        from ..writing import write_text_atomic
+
+        write_text_atomic(args.html, standalone_html(config, result))
+        print(f"wrote {args.html}: open it in a browser (no server needed)")
+        return 0
+    from ..viz.server import serve
+
+    open_browser = not args.no_browser and bool(os.environ.get("DISPLAY") or sys.platform == "darwin")
+    serve(config, result, open_browser, host=args.host, port=args.port)
+    return 0

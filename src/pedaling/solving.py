@@ -1,0 +1,143 @@
+"""`pedaling.solve`: one call from a config to the result table, with either solver.
+
+Solvers are made by name from SOLVERS (a registry: name -> factory(config, threads) returning
+a function (motion, pedal_forces) -> Result with the CONVENTIONS columns). Long motions are
+solved in chunks; the derived columns (derived.py) are added once, after the chunks are joined.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .config import Config, load_config
+from .cycles import CycleTable, cycle_table
+from .derived import pedal_offsets, with_derived
+from .errors import PedalingError
+from .forces import default_pedal_forces, pedal_forces_from_csv
+from .motion import Motion, constant_cadence
+from .result import Result
+from .topology import CRANK_SIGN, SIDES
+
+CHUNK_FRAMES = 5_000  # frames solved at once: bounds the working memory and keeps the
+# temporaries in cache (measured: 370k and 140k frames/s at 5,000 against 330k and 100k at 20,000)
+
+
+def _pinocchio(config: Config, threads: int | None):
+    from .pinocchio_solver import Solver
+
+    return Solver(config, threads=threads).solve
+
+
+def _reference(config: Config, threads: int | None):
+    from .reference import solve as reference
+
+    return functools.partial(reference, config)
+
+
+SOLVERS = {"pinocchio": _pinocchio, "reference": _reference}
+DEFAULT_SOLVER = "pinocchio"
+
+
+def make_solver(config: Config, solver: str = DEFAULT_SOLVER, threads: int | None = None):
+    """A function (motion, pedal_forces) → Result for the config, its models built once.
+    `threads`: for the Pinocchio solver's batched RNEA (None: one per core)."""
+    if solver not in SOLVERS:
+        raise PedalingError(f"unknown solver {solver!r} (expected one of {', '.join(SOLVERS)})")
+    return SOLVERS[solver](config, threads)
+
+
+def pedal_forces_for(config: Config, motion: Motion, forces=None) -> np.ndarray:
+    """Pedal forces (N, 4) [N] on the motion's frames: `forces` (a CSV path or an (N, 4)
+    array) if given, else the config's file, else the embedded default; scaled to
+    [pedal_forces] power_w where the config sets it."""
+    if forces is None:
+        forces = config.pedal_forces.file
+    if forces is None:
+        out = default_pedal_forces(motion.q[:, 0])
+    elif isinstance(forces, (str, Path)):
+        out = pedal_forces_from_csv(forces, motion, pedal_offsets(config), config.pedal_forces.frame)
+    else:
+        out = np.asarray(forces, dtype=float)
+        if out.shape != (len(motion), 4) or not np.isfinite(out).all():
+            raise PedalingError(f"pedal forces: expected a finite ({len(motion)}, 4) array, got {out.shape}")
+    power = config.pedal_forces.power_w
+    return out if power is None else out * (power / propulsive_power(out, motion, config.bike.crank_length))
+
+
+def propulsive_power(forces: np.ndarray, motion: Motion, crank_length: float) -> float:
+    """Mean crank power [W] of the pedal forces over a periodic grid: the forces' torque about
+    the crank axis (effective force × crank length) times q̇1, averaged over the cycle."""
+    q1 = motion.q[:, 0]
+    torque = sum(CRANK_SIGN[s] * crank_length * (forces[:, 2 * k] * np.cos(q1) - forces[:, 2 * k + 1] * np.sin(q1))
+                 for k, s in enumerate(SIDES))
+    span = q1[-1] - q1[0]
+    mean = float(np.trapezoid(torque * motion.dq[:, 0], q1) / span) if span > 0 else 0.0
+    if not mean > 0:
+        raise PedalingError("[pedal_forces] power_w: these forces do no positive crank work at this"
+                            " cadence, so they cannot be scaled to a power")
+    return mean
+
+
+def solve(config: Config | None = None, solver: str = DEFAULT_SOLVER, *, forces=None,
+          motion: Motion | None = None, threads: int | None = None) -> Result:
+    """Joint angles, rates, accelerations, moments, reaction forces and the derived columns
+    over the grid.
+
+    `config` defaults to the embedded default case; `solver` is "pinocchio" or "reference";
+    `forces` overrides the pedal forces (CSV path or (N, 4) array [N]); `motion` overrides
+    the constant-cadence sweep of the config (for measured trials).
+    """
+    config = config if config is not None else load_config()
+    run = make_solver(config, solver, threads)
+    motion = motion if motion is not None else constant_cadence(config)
+    return with_derived(solve_in_chunks(run, motion, pedal_forces_for(config, motion, forces)), config)
+
+
+def solve_in_chunks(run, motion: Motion, pedal_forces: np.ndarray, chunk: int = CHUNK_FRAMES,
+                    progress=None) -> Result:
+    """`run(motion, pedal_forces)` over `chunk` frames at a time, gathered into one Result with
+    every column the solver gives; `progress(done, total)` is called after each chunk."""
+    n = len(motion)
+    columns, solver = None, ""
+    for start in range(0, n, chunk):
+        frames = slice(start, min(start + chunk, n))
+        part = run(motion[frames], pedal_forces[frames])
+        if n <= chunk:
+            columns = part.columns
+        else:
+            if columns is None:
+                columns = {name: np.empty(n, dtype=values.dtype) for name, values in part.columns.items()}
+            for name, values in part.columns.items():
+                columns[name][frames] = values
+        solver = part.solver
+        if progress:
+            progress(frames.stop, n)
+    return Result(columns, solver=solver)
+
+
+@dataclass
+class TrialResult:
+    """A measured trial solved: `samples` (one row per sample) and `cycles` (mean and SD per
+    grid angle across the complete revolutions)."""
+
+    samples: Result
+    cycles: CycleTable
+
+
+def solve_trial(config: Config | None, path: str | Path, solver: str = DEFAULT_SOLVER, *,
+                chunk: int = CHUNK_FRAMES, progress=None, threads: int | None = None) -> TrialResult:
+    """Solve a measured trial (trial.py) sample by sample, in chunks of `chunk` samples so that
+    the working memory stays bounded; `progress(done, total)` is called after each chunk."""
+    from .trial import read_trial, trial_motion
+
+    config = config if config is not None else load_config()
+    motion, pedal_forces = trial_motion(read_trial(path, config), config, path)
+    samples = solve_in_chunks(make_solver(config, solver, threads), motion, pedal_forces, chunk, progress)
+    samples = with_derived(samples, config)
+    return TrialResult(samples, cycle_table(samples, config.motion.step_deg))
+
+

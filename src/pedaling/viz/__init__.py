@@ -1,0 +1,13 @@
+"""The visual layer of pedaling: the linkage in a meshcat scene (live or as a standalone page),
+and the figures (matplotlib). It imports the core; the core never imports it. Its modules load
+meshcat or matplotlib only when used."""
+
+
+def standalone_html(config, result) -> str:
+    """A self-contained HTML page of the scene (page.py)."""
+    from .page import standalone_html as page
+
+    return page(config, result)
+
+
+__all__ = ["standalone_html"]

@@ -1,0 +1,46 @@
+"""meshcat's server, listening on one address: ``python -m pedaling.viz.meshcat_server --host H``.
+
+meshcat 0.3.2's own server (``meshcat.servers.zmqserver``) binds its web port on every
+interface, whatever it prints. Here the same bridge listens on `--host` only (127.0.0.1 unless
+the user shares the scene on purpose), and its ZeroMQ port, which only this package drives,
+stays on 127.0.0.1. Prints ``zmq_url=...`` and ``web_url=...`` as meshcat's does.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+
+class BoundBridge(ZMQWebSocketBridge):
+    """The bridge with its web server bound to `address`."""
+
+    def __init__(self, address: str, port: int | None):
+        self.address = address
+        super().__init__(host="127.0.0.1", port=port)
+
+    def make_app(self):
+        app = super().make_app()
+        listen = app.listen
+        app.listen = lambda port, **kw: listen(port, address=self.address, **kw)
+        return app
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--host", default="127.0.0.1")
+    parser.add_argument("--port", type=int, default=None)
+    args = parser.parse_args(argv)
+    bridge = BoundBridge(args.host, args.port)
+    shown = "127.0.0.1" if args.host in ("127.0.0.1", "localhost") else args.host
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url=http://{shown}:{bridge.fileserver_port}/static/", flush=True)
+    try:
+        bridge.run()
+    except KeyboardInterrupt:
+        pass
+
+
+if __name__ == "__main__":
+    main()

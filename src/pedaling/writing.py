@@ -1,0 +1,95 @@
+"""Writing files: atomically (all or nothing, never spoiling what was there), with the mode a
+plain open() gives (the umask respected), and numbers as the shortest text that reads back."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .errors import PedalingError
+
+CSV_BLOCK_ROWS = 2000  # rows formatted by one % operation
+
+
+def write_csv_atomic(path: str | Path, header: list[str], data, progress=None) -> None:
+    """Write `data` as CSV, atomically (see `write_atomic`): an (N, len(header)) array, or one
+    (N,) column per header name (written block by block, never stacked whole). Each number is
+    the shortest text that reads back to the same double (0.6, not 0.59999999999999998).
+    `progress(done, total)` is called after each block of rows."""
+    columns = list(np.asarray(data, dtype=float).T) if isinstance(data, np.ndarray) else list(data)
+    if len(columns) != len(header):
+        raise ValueError(f"{len(header)} names for {len(columns)} columns")
+    n = len(columns[0]) if columns else 0
+    text = [np.asarray(c).dtype.kind in "OUS" for c in columns]  # text columns are written as is
+    row = ",".join("%s" if t else "%r" for t in text) + "\n"
+
+    def body(stream):
+        stream.write(",".join(header) + "\n")
+        for start in range(0, n, CSV_BLOCK_ROWS):
+            block = [_cells(c[start:start + CSV_BLOCK_ROWS], t) for c, t in zip(columns, text)]
+            flat = [cell for cells in zip(*block) for cell in cells]
+            stream.write((row * len(block[0])) % tuple(flat) if block else "")
+            if progress:
+                progress(min(start + CSV_BLOCK_ROWS, n), n)
+
+    write_atomic(path, body)
+
+
+def _cells(values, is_text: bool) -> list:
+    """A block of one column as Python floats (for %r) or CSV-safe text."""
+    if not is_text:
+        return np.asarray(values, dtype=float).tolist()
+    return [_quoted(str(v)) for v in values]
+
+
+def _quoted(text: str) -> str:
+    return '"' + text.replace('"', '""') + '"' if any(c in text for c in ',"\n') else text
+
+
+def file_mode() -> int:
+    """The mode a plain open() would give a new file: 0o666 less the umask."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def check_writable(path: str | Path, what: str = "file") -> Path:
+    """An output path that can be written (its folder exists, it is not a folder), checked
+    before any work; PedalingError otherwise."""
+    path = Path(path)
+    if path.is_dir():
+        raise PedalingError(f"{path}: is a folder, expected a {what} name")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise PedalingError(f"{path}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise PedalingError(f"{path}: folder {folder} is not writable")
+    return path
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    write_atomic(path, lambda stream: stream.write(text))
+
+
+def write_atomic_binary(path: str | Path, body) -> None:
+    """As `write_atomic`, for a `body(stream)` that writes bytes."""
+    write_atomic(path, body, binary=True)
+
+
+def write_atomic(path: str | Path, body, binary: bool = False) -> None:
+    """Write through `body(stream)` to a temporary file beside `path`, then rename it onto
+    `path`, so that a failing run never leaves a half-written file or spoils an existing one."""
+    path = check_writable(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    try:
+        with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="", encoding="utf-8")) as stream:
+            body(stream)
+        os.chmod(tmp, file_mode())  # mkstemp makes 0600: give what open() would
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
