@@ -1,27 +1,34 @@
-"""Derive the embedded default case from the shared data and write it into models/.
+"""Derive the embedded default case and the paper's case from the shared data.
 
     uv run python models/derive_defaults.py [--shared ../shared] [--check]
 
-Writes `models/default.toml` (rider, bike, motion) and `models/park2022_pedal_forces.toml`
-(the Fourier series of the pedal forces). Reads `../shared/data/` only here, when rerun;
-`--check` writes nothing and exits 1 if the committed files differ from what it derives.
+Writes, into src/pedaling/data/ (models/default.toml and models/paper.toml link there):
+- `default.toml`: the Park, Caldwell and Umberger (2022) case, every input from that study:
+  their OpenSim model (../shared/data/park2022/Pedaling_Model.osim, read with xml.etree) gives
+  the bike and the rider, their data the cadence (1.914 s per revolution), the pedal forces
+  and the pedal angle (the foot-angle curve of eq. 5 fitted to it);
+- `park2022_pedal_forces.toml`: their mean pedal forces as a Fourier series;
+- `paper.toml`: the paper's own set-up as a layer over the default (60 rpm, eq. 7, a de Leva
+  mean male with an ankle-to-spindle foot, the saddle for a least knee flexion of 30°).
+Reads ../shared/data/ only here, when rerun; `--check` writes nothing and exits 1 if the
+committed files differ from what it derives.
 
-Rider: the de Leva (1996) mean adult male (73.0 kg, 1.741 m). Thigh HJC-KJC and shank KJC-AJC
-rows as tabulated (male columns). Foot: this model's foot runs from the ankle joint centre (AJC)
-to the pedal spindle, which de Leva's HEEL-TTIP foot does not; it is built in the sole's frame
-(x heel to toe, y up, heel at the origin) from these points:
-  - the ball of the foot (metatarsal heads) at BALL_FRACTION of the foot length, on the sole;
-    the cleat puts the spindle under it, SPINDLE_DEPTH below the sole (shoe sole, cleat and
-    half the pedal body);
-  - the ankle joint centre at ANKLE_HEIGHT_FRACTION of stature above the sole (Drillis and
-    Contini 1966, as drawn in Winter 2009, fig. 4.1), and as far forward of the heel as makes
-    the centre of mass lie half way from the ankle to the ball, Dempster's foot (LMAL-MT2, CM at
-    0.5, Winter's table) placed at de Leva's 44.15 % of the heel-toe length;
-  - mass and sagittal radius of gyration from de Leva's foot row (radius about the centre of
-    mass, 25.7 % of the heel-toe length); the centre of mass, half way from ankle to ball on
-    the sole's x axis, is put on the ankle-spindle line at the same fraction (0.5 of L_foot).
-Hip height: the D1 at which the least knee flexion over the 1° cycle is 30°, found by Brent's
-method on the closed-form assembly of the leg (the flexion falls as the saddle rises).
+The Park model, as read (format 30000: each body holds the joint to its parent):
+- the pelvis is welded to the ground turned PELVIS_ROTATION about z; the hips sit at their
+  joint locations in the pelvis, the crank axis at the ground_crank joint's location; both are
+  turned into the ground frame and the hip taken relative to the crank axis;
+- thigh: hip (femur origin) to the walker knee's location in the femur; shank: the knee's
+  location in the tibia (the same point at zero knee translation) to the ankle's location in
+  the tibia (the walker knee's translation with the knee angle, up to 6.2 mm, is left out);
+- foot: talus, calcaneus and toes (welded, no rotation) combined about their common centre
+  of mass; its line runs from the ankle (talus origin) to their pedal point, the toes origin
+  where the PointToPointSpring joins the crank;
+- each centre of mass is projected on its segment line (the distance off the line is printed);
+  the inertia is the centroidal I_zz (combined by the parallel-axis theorem for the foot);
+- pedal_offset_deg: their pedal angle (platform to horizontal) plus PEDAL_ANGLE_OFFSET_DEG is
+  their heel-to-toe line (calcaneus origin to toes origin) to the horizontal (shared README:
+  "their model adds 13°"); the ankle-to-spindle line runs below that line by the difference
+  of the two lines' angles below the calcaneus x axis.
 """
 
 from __future__ import annotations
@@ -29,93 +36,165 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
 
 HERE = Path(__file__).resolve().parent
-BODY_MASS, STATURE = 73.0, 1.741  # [kg], [m] de Leva (1996) mean adult male
-THIGH_LENGTH, SHANK_LENGTH, FOOT_LENGTH = 0.4222, 0.4403, 0.2581  # [m] de Leva (1996)
-BALL_FRACTION = 0.72  # ball of the foot, fraction of heel-toe length from the heel (assumed)
-SPINDLE_DEPTH = 0.020  # [m] spindle below the sole (assumed: sole, cleat, half the pedal)
-ANKLE_HEIGHT_FRACTION = 0.039  # of stature (Drillis and Contini 1966, in Winter 2009 fig. 4.1)
-CRANK_LENGTH, HIP_SETBACK = 0.170, 0.15  # [m] (issue 2)
-LEAST_KNEE_FLEXION_DEG = 30.0
+DATA = HERE.parent / "src" / "pedaling" / "data"
+PELVIS_ROTATION = "ground_pelvis"  # its orientation_in_parent z is the pelvis tilt
+PEDAL_ANGLE_OFFSET_DEG = 13.0  # their model's foot angle = pedal angle + 13° (shared README)
+SECONDS_PER_REV = 1.914  # the study's revolution (shared README)
 HARMONICS = 8
+# The paper's case (models/paper.toml): de Leva mean male, crank 0.17 m, hip 0.15 m behind.
+PAPER_STATURE, PAPER_MASS = 1.741, 73.0
+PAPER_CRANK, PAPER_SETBACK = 0.170, 0.15
+LEAST_KNEE_FLEXION_DEG = 30.0
 
 
-def read_tsv(path: Path) -> list[dict[str, str]]:
-    lines = [l for l in path.read_text().splitlines() if l and not l.startswith("#")]
-    header = lines[0].split("\t")
-    return [dict(zip(header, l.split("\t"))) for l in lines[1:]]
+def _vec(element, tag) -> np.ndarray:
+    return np.array([float(v) for v in element.find(tag).text.split()])
 
 
-def rider(shared: Path) -> dict:
-    rows = {r["Segment"]: r for r in read_tsv(shared / "data/anthropometry/BSP_ZdeLeva_legrows.tsv")}
-    dempster = {r["Segment"]: r for r in read_tsv(shared / "data/anthropometry/BSP_DempsterWinter_legrows.tsv")}
-    seg = {}
-    for name, row, length in (("thigh", rows["Thigh"], THIGH_LENGTH), ("shank", rows["Shank"], SHANK_LENGTH)):
-        mass = float(row["Mass_M"]) / 100 * BODY_MASS
-        seg[name] = dict(length=length, mass=mass, com=float(row["CMLong_M"]) / 100 * length,
-                         inertia=mass * (float(row["RgSag_M"]) / 100 * length) ** 2)
-    foot = rows["Foot"]
-    com_heel = float(foot["CMLong_M"]) / 100 * FOOT_LENGTH  # de Leva: CM from the heel
-    com_between = float(dempster["Foot"]["CM_prox"])  # Dempster: CM from LMAL towards MT2
-    ball_x = BALL_FRACTION * FOOT_LENGTH
-    ankle_x = (com_heel - com_between * ball_x) / (1.0 - com_between)
-    ankle = np.array([ankle_x, ANKLE_HEIGHT_FRACTION * STATURE])
-    spindle = np.array([ball_x, -SPINDLE_DEPTH])
-    length = float(np.linalg.norm(spindle - ankle))
-    mass = float(foot["Mass_M"]) / 100 * BODY_MASS
-    seg["foot"] = dict(length=length, mass=mass, com=com_between * length,
-                       inertia=mass * (float(foot["RgSag_M"]) / 100 * FOOT_LENGTH) ** 2)
-    sole_offset = math.degrees(math.atan2(ankle[1] - spindle[1], spindle[0] - ankle[0]))
-    return {"segments": seg, "ankle_x": ankle_x, "sole_offset_deg": sole_offset}
+class OsimModel:
+    """The bodies and joints of a format-30000 .osim, by name."""
+
+    def __init__(self, path: Path):
+        root = ET.parse(path).getroot()
+        self.bodies = {b.get("name"): b for b in root.iter("Body")}
+        self.joints = {}
+        for body in self.bodies.values():
+            joint = body.find("Joint")
+            for j in (joint if joint is not None else []):
+                self.joints[j.get("name")] = (body.get("name"), j)
+        self.springs = {s.get("name"): s for s in root.iter("PointToPointSpring")}
+
+    def mass(self, body) -> float:
+        return float(self.bodies[body].find("mass").text)
+
+    def com(self, body) -> np.ndarray:
+        return _vec(self.bodies[body], "mass_center")[:2]
+
+    def izz(self, body) -> float:
+        return float(self.bodies[body].find("inertia_zz").text)
+
+    def joint(self, name):
+        """(parent, child, location_in_parent (x, y), location in the child (x, y), orientation_in_parent)."""
+        child, j = self.joints[name]
+        return (j.find("parent_body").text, child, _vec(j, "location_in_parent")[:2], _vec(j, "location")[:2],
+                _vec(j, "orientation_in_parent"))
 
 
-def least_knee_flexion_deg(segments: dict, hip_height: float) -> float:
-    from pedaling.closure import assemble_leg, knee_flexion
-    from pedaling.config import config_from_dict
-    from pedaling.linkage import Linkage
-    from pedaling.motion import constant_cadence
-
-    raw = {"bike": {"crank_length": CRANK_LENGTH, "hip_height": hip_height, "hip_setback": HIP_SETBACK},
-           **{k: dict(v) for k, v in segments.items()}}
-    config = config_from_dict(raw)
-    motion = constant_cadence(config)
-    shank, thigh = assemble_leg(Linkage.from_config(config), "right", motion.q[:, 0], motion.q[:, 1])
-    return float(np.degrees(knee_flexion(shank, thigh)).min())
+def _turn(angle: float, v: np.ndarray) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
-def hip_height(segments: dict) -> float:
-    from pedaling.errors import GeometryError
+def _segment(start, end, com, mass, izz) -> dict:
+    line = end - start
+    length = float(np.linalg.norm(line))
+    u = line / length
+    rel = com - start
+    return dict(length=length, mass=mass, com=float(rel @ u), inertia=izz,
+                off_line=float(abs(rel[0] * u[1] - rel[1] * u[0])))
 
-    def excess(d1):
-        try:
-            return least_knee_flexion_deg(segments, d1) - LEAST_KNEE_FLEXION_DEG
-        except GeometryError:  # saddle so high the leg cannot reach: flexion "below zero"
-            return -LEAST_KNEE_FLEXION_DEG
 
-    return round(brentq(excess, 0.50, 0.90, xtol=1e-12), 6)
+def park_rider(shared: Path) -> dict:
+    m = OsimModel(shared / "data/park2022/Pedaling_Model.osim")
+    tilt = m.joint(PELVIS_ROTATION)[4][2]
+    crank = m.joint("ground_crank")[2]
+    hip = _turn(tilt, m.joint("hip_r")[2])  # the pelvis is welded at the ground origin
+    knee_in_femur, knee_in_tibia = m.joint("walker_knee_r")[2:4]
+    ankle_in_tibia = m.joint("ankle_r")[2]
+    thigh = _segment(np.zeros(2), knee_in_femur, m.com("femur_r"), m.mass("femur_r"), m.izz("femur_r"))
+    shank = _segment(knee_in_tibia, ankle_in_tibia, m.com("tibia_r"), m.mass("tibia_r"), m.izz("tibia_r"))
+    # the foot in the talus frame (origin: the ankle); calcaneus and toes welded without rotation
+    calcn_at = m.joint("subtalar_r")[2]
+    toes_at = calcn_at + m.joint("mtp_r")[2]
+    spring = m.springs["Spring_r"]
+    assert spring.find("body2").text == "toes_r" and not _vec(spring, "point2").any()
+    parts = [("talus_r", np.zeros(2)), ("calcn_r", calcn_at), ("toes_r", toes_at)]
+    mass = sum(m.mass(b) for b, _ in parts)
+    com = sum(m.mass(b) * (at + m.com(b)) for b, at in parts) / mass
+    izz = sum(m.izz(b) + m.mass(b) * float(np.sum((at + m.com(b) - com) ** 2)) for b, at in parts)
+    foot = _segment(np.zeros(2), toes_at, com, mass, izz)
+    spindle_below_calcn = -math.degrees(math.atan2(toes_at[1], toes_at[0]))
+    sole_below_calcn = -math.degrees(math.atan2(m.joint("mtp_r")[2][1], m.joint("mtp_r")[2][0]))
+    crank_length = float(abs(_vec(spring, "point1")[1]))
+    body_mass = sum(m.mass(b) for b in m.bodies if b not in ("ground", "crank"))
+    return dict(thigh=thigh, shank=shank, foot=foot, crank_length=crank_length,
+                hip_setback=float(crank[0] - hip[0]), hip_height=float(hip[1] - crank[1]),
+                pelvis_tilt_deg=-math.degrees(tilt), body_mass=body_mass,
+                pedal_offset_deg=PEDAL_ANGLE_OFFSET_DEG + spindle_below_calcn - sole_below_calcn,
+                spindle_below_calcn=spindle_below_calcn, sole_below_calcn=sole_below_calcn)
+
+
+def _park_data(shared: Path):
+    data = np.genfromtxt(shared / "data/park2022/left_pedal_mean_sd.csv", delimiter=",", names=True)
+    return data[:-1]  # row 360 repeats row 0
+
+
+def foot_curve(shared: Path, pedal_offset_deg: float) -> dict:
+    """Eq. 5 fitted by least squares to their measured pedal angle: q = 90° + pedal angle +
+    pedal_offset at the pedal's own crank angle (the same curve for both feet, eq. 8)."""
+    data = _park_data(shared)
+    angle = np.radians(data["crank_angle_deg"])
+    q = np.radians(90.0 + data["pedal_angle_mean_deg"] + pedal_offset_deg)
+    basis = np.column_stack((np.sin(angle), np.cos(angle), np.ones_like(angle)))
+    coef, *_ = np.linalg.lstsq(basis, q, rcond=None)
+    residual = np.degrees(basis @ coef - q)
+    return dict(A=coef, rms_deg=float(np.sqrt(np.mean(residual**2))), max_deg=float(np.abs(residual).max()))
 
 
 def fourier_fit(shared: Path) -> dict:
-    path = shared / "data/park2022/left_pedal_mean_sd.csv"
-    data = np.genfromtxt(path, delimiter=",", names=True)
-    angle = np.radians(data["crank_angle_deg"][:-1])  # row 360 repeats row 0
+    data = _park_data(shared)
+    angle = np.radians(data["crank_angle_deg"])
     basis = [np.ones_like(angle)]
     for k in range(1, HARMONICS + 1):
         basis += [np.cos(k * angle), np.sin(k * angle)]
     basis = np.column_stack(basis)
     out = {}
     for name, column in (("Fx", "APF_mean_N"), ("Fy", "VF_mean_N")):
-        values = data[column][:-1]
+        values = data[column]
         coef, *_ = np.linalg.lstsq(basis, values, rcond=None)
         rms = float(np.sqrt(np.mean((basis @ coef - values) ** 2)))
-        out[name] = dict(a0=coef[0], a=coef[1::2], b=coef[2::2], rms=rms,
-                         peak=float(np.abs(values).max()))
+        out[name] = dict(a0=coef[0], a=coef[1::2], b=coef[2::2], rms=rms, peak=float(np.abs(values).max()))
     return out
+
+
+def paper_rider() -> dict:
+    from pedaling.anthropometry import de_leva_segments
+
+    seg = de_leva_segments(PAPER_STATURE, PAPER_MASS, "male")
+    rounded = {name: {k: round(v, 6 if k != "inertia" else 8) for k, v in seg[name].items()
+                      if k in ("length", "mass", "com", "inertia")} for name in ("thigh", "shank", "foot")}
+    return dict(segments=rounded, pedal_offset_deg=round(seg["foot"]["pedal_offset_deg"], 3),
+                ankle_x=seg["foot"]["ankle_x"])
+
+
+def paper_hip_height(segments: dict, pedal_offset_deg: float) -> float:
+    """The D1 at which the least knee flexion over the 1° cycle is 30°, by Brent's method."""
+    from pedaling.closure import assemble_leg, knee_flexion
+    from pedaling.config import PAPER_FOOT_ANGLE, config_from_dict
+    from pedaling.errors import GeometryError
+    from pedaling.linkage import Linkage
+    from pedaling.motion import constant_cadence
+
+    def least(d1):
+        raw = {"bike": {"crank_length": PAPER_CRANK, "hip_height": d1, "hip_setback": PAPER_SETBACK},
+               "motion": {"foot_angle": list(PAPER_FOOT_ANGLE), "cadence_rpm": 60.0},
+               **{k: dict(v) for k, v in segments.items()}}
+        config = config_from_dict(raw)
+        motion = constant_cadence(config)
+        try:
+            shank, thigh = assemble_leg(Linkage.from_config(config), "R", motion.q[:, 0], motion.q[:, 1])
+        except GeometryError:  # saddle so high the leg cannot reach: flexion "below zero"
+            return -LEAST_KNEE_FLEXION_DEG
+        return float(np.degrees(knee_flexion(shank, thigh)).min()) - LEAST_KNEE_FLEXION_DEG
+
+    return round(brentq(least, 0.50, 0.90, xtol=1e-12), 6)
 
 
 def _numbers(values) -> str:
@@ -132,6 +211,7 @@ def forces_toml(fit: dict) -> str:
         "# for optimal control simulation of pedaling using OpenSim, PLoS ONE 17(2): e0264346; their",
         "# left-pedal mean (APF -> Fx, VF -> Fy) at 1.914 s per revolution. Fitted by least squares on",
         "# 360 samples (0..359°) by models/derive_defaults.py.",
+        f"cadence_rpm = {60.0 / SECONDS_PER_REV!r}  # 60 / {SECONDS_PER_REV} s per revolution, the cadence they were measured at",
     ]
     for name, f in fit.items():
         lines += ["", f"[{name}]", f"# RMS residual of the fit: {f['rms']:.4f} N (peak |{name}| of the data {f['peak']:.1f} N)",
@@ -140,50 +220,85 @@ def forces_toml(fit: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def default_toml(r: dict, d1: float) -> str:
-    s = r["segments"]
+def _seg(name: str, v: dict, note: str) -> str:
+    return "\n".join([f"[{name}]  # both legs; {note}", f"length  = {v['length']:.6f}", f"mass    = {v['mass']:.6f}",
+                      f"com     = {v['com']:.6f}", f"inertia = {v['inertia']:.8f}"])
 
-    def seg(name, source):
-        v = s[name]
-        return "\n".join([f"[{name}]  # both legs; {source}", f"length  = {v['length']:.6f}",
-                          f"mass    = {v['mass']:.6f}", f"com     = {v['com']:.6f}",
-                          f"inertia = {v['inertia']:.8f}"])
 
+def default_toml(p: dict, curve: dict) -> str:
+    A = curve["A"]
     return f"""# The embedded default case of pedaling (written by models/derive_defaults.py: edit that, not this).
-# Rider: de Leva (1996), J. Biomech. 29(9):1223-1230, mean adult male, 73.0 kg, 1.741 m; male
-# columns of the table in ../shared/data/anthropometry/. com: from the proximal joint;
-# inertia = mass * (sagittal radius of gyration)^2 about the centre of mass.
+# Every input from one study: Park, S., Caldwell, G. E., Umberger, B. R. (2022), A direct collocation
+# framework for optimal control simulation of pedaling using OpenSim, PLoS ONE 17(2): e0264346:
+# their OpenSim model (Pedaling_Model.osim) gives the bike and the rider, their data the cadence,
+# the pedal forces and the pedal angle. com: from the proximal joint along the segment line;
+# inertia: centroidal I_zz of their bodies.
 
 [bike]
-crank_length  = {CRANK_LENGTH:.3f}   # m (issue 2)
-hip_height    = {d1:.6f} # m, D1: least knee flexion over the 1° cycle is {LEAST_KNEE_FLEXION_DEG:g}° (Brent's method)
-hip_setback   = {HIP_SETBACK:.2f}    # m, D2 (issue 2)
-crank_inertia = 0.0     # kg·m²
-crank_mass    = 0.0     # kg
+crank_length  = {p['crank_length']:.4f}    # m, their pedal springs' points on the crank
+hip_height    = {p['hip_height']:.6f}  # m, D1: their hip joint centre above their crank axis
+hip_setback   = {p['hip_setback']:.6f}  # m, D2: and behind it (pelvis welded at {p['pelvis_tilt_deg']:.2f}° tilt)
+crank_inertia = 0.0       # kg·m² (their 23.53 is the ergometer's flywheel: left out, so M_crank is the pedals' torque)
+crank_mass    = 0.0       # kg
 
-{seg("thigh", "de Leva thigh HJC-KJC 0.4222 m: mass 14.16 %, CM 40.95 %, r_sag 32.9 %")}
+{_seg("thigh", p["thigh"], f"femur: hip to the walker knee's location; com {1000 * p['thigh']['off_line']:.1f} mm off the line")}
 
-{seg("shank", "de Leva shank KJC-AJC 0.4403 m: mass 4.33 %, CM 43.95 %, r_sag 25.1 %")}
+{_seg("shank", p["shank"], f"tibia: knee to ankle locations; com {1000 * p['shank']['off_line']:.1f} mm off the line")}
 
-# Ankle joint centre to pedal spindle (see models/derive_defaults.py): ankle {r['ankle_x'] * 1000:.1f} mm in front of
-# the heel and {ANKLE_HEIGHT_FRACTION * STATURE * 1000:.1f} mm above the sole, spindle {SPINDLE_DEPTH * 1000:.0f} mm under the ball of the foot ({BALL_FRACTION:.0%} of the
-# 258.1 mm heel-toe length); the ankle-spindle line runs {r['sole_offset_deg']:.2f}° below the sole line. Mass
-# 1.37 % (de Leva), CM half way ankle-ball (Dempster), r_sag 25.7 % of 258.1 mm (de Leva).
-{seg("foot", "derived from de Leva's HEEL-TTIP foot, see above")}
+{_seg("foot", p["foot"], f"talus + calcaneus + toes: ankle to their pedal point (toes origin); com {1000 * p['foot']['off_line']:.1f} mm off")}
+pedal_offset_deg = {p['pedal_offset_deg']:.4f}  # deg: {PEDAL_ANGLE_OFFSET_DEG:g}° (their model) + {p['spindle_below_calcn']:.3f}° (ankle-spindle below the calcaneus x axis) - {p['sole_below_calcn']:.3f}° (heel-toe line below it)
+
+[rider]
+mass = {p['body_mass']:.4f}           # kg, the sum of their model's bodies (not used to scale: no stature given)
+sex = "male"
+pelvis_tilt_deg = {p['pelvis_tilt_deg']:.4f}  # deg, anterior: their pelvis welded at -0.2 rad
 
 [motion]
-cadence_rpm = 60.0      # the paper's cadence
-step_deg    = 1.0       # grid 0, 1, ..., 360°
-foot_angle  = [{-7 * math.pi / 45:.10f}, {-math.pi / 45:.10f}, {11 * math.pi / 18:.10f}]  # eq. 7: -7π/45, -π/45, 11π/18 rad
+cadence_rpm = {60.0 / SECONDS_PER_REV:.6f}  # 60 / {SECONDS_PER_REV} s per revolution, the cadence of their data
+step_deg    = 1.0          # grid 0, 1, ..., 360°
+# eq. 5 fitted to their measured mean pedal angle (q = 90° + pedal angle + pedal_offset_deg): RMS {curve['rms_deg']:.2f}°, max {curve['max_deg']:.2f}°
+foot_angle  = [{A[0]:.6f}, {A[1]:.6f}, {A[2]:.6f}]
 
-# [pedal_forces] is absent: the embedded Park et al. (2022) mean, models/park2022_pedal_forces.toml
+[pedal_forces]          # no file: the embedded Park et al. (2022) mean, park2022_pedal_forces.toml
+frame = "pedal"         # Fn, Ft columns are normal and tangential to the pedal platform
 
 [environment]
 gravity = 9.81
 
 [trial]
-cutoff_hz = 10.0        # Hz, zero-lag Butterworth for measured angles and forces (README: Measured trials)
-pedal_offset_deg = {r['sole_offset_deg']:.3f} # deg, pedal (sole) line down to the ankle-spindle line of this foot
+filter_forces = true    # low-pass the forces at the cutoff of the angles
+"""
+
+
+def paper_toml(r: dict, d1: float) -> str:
+    s = r["segments"]
+    return f"""# The paper's own case (written by models/derive_defaults.py): 60 rpm, the foot curve of eq. 7,
+# a de Leva (1996) mean adult male (73.0 kg, 1.741 m) with an ankle-to-spindle foot, the saddle set
+# for a least knee flexion of {LEAST_KNEE_FLEXION_DEG:g}°. A layer over the embedded default (the Park et al. case):
+#     pedaling solve --config models/paper.toml
+# Known problem: with this foot, eq. 7 puts the pedal about 40° heel-down near 80° of crank angle
+# and the ankle at 26-71° of dorsiflexion: eq. 7 is probably a pedal angle read as the foot angle.
+
+[bike]
+crank_length  = {PAPER_CRANK:.3f}   # m
+hip_height    = {d1:.6f}  # m, D1: least knee flexion over the 1° cycle is {LEAST_KNEE_FLEXION_DEG:g}° (Brent's method)
+hip_setback   = {PAPER_SETBACK:.2f}    # m, D2
+
+{_seg("thigh", s["thigh"], "de Leva thigh HJC-KJC: mass 14.16 %, CM 40.95 %, r_sag 32.9 %")}
+
+{_seg("shank", s["shank"], "de Leva shank KJC-AJC: mass 4.33 %, CM 43.95 %, r_sag 25.1 %")}
+
+# Ankle joint centre to pedal spindle (pedaling.anthropometry): ankle {r['ankle_x'] * 1000:.1f} mm in front of the heel and
+# 67.9 mm above the sole, spindle 20 mm under the ball of the foot (72 % of the 258.1 mm heel-toe length).
+{_seg("foot", s["foot"], "derived from de Leva's HEEL-TTIP foot")}
+pedal_offset_deg = {r['pedal_offset_deg']:.3f}  # deg, the ankle-spindle line below the sole
+
+[rider]
+pelvis_tilt_deg = 0.0
+
+[motion]
+cadence_rpm = 60.0      # the paper's cadence
+foot_angle  = [{-7 * math.pi / 45:.10f}, {-math.pi / 45:.10f}, {11 * math.pi / 18:.10f}]  # eq. 7: -7π/45, -π/45, 11π/18 rad
 """
 
 
@@ -192,19 +307,27 @@ def main(argv=None) -> int:
     parser.add_argument("--shared", type=Path, default=HERE.parent.parent / "shared")
     parser.add_argument("--check", action="store_true")
     args = parser.parse_args(argv)
-    r = rider(args.shared)
-    d1 = hip_height(r["segments"])
-    outputs = {HERE / "default.toml": default_toml(r, d1),
-               HERE / "park2022_pedal_forces.toml": forces_toml(fourier_fit(args.shared))}
+    park = park_rider(args.shared)
+    curve = foot_curve(args.shared, park["pedal_offset_deg"])
+    paper = paper_rider()
+    d1 = paper_hip_height(paper["segments"], paper["pedal_offset_deg"])
+    outputs = {DATA / "default.toml": default_toml(park, curve),
+               DATA / "park2022_pedal_forces.toml": forces_toml(fourier_fit(args.shared)),
+               DATA / "paper.toml": paper_toml(paper, d1)}
     stale = [p for p, text in outputs.items() if not p.is_file() or p.read_text() != text]
+    print(f"Park hip: {park['hip_setback']:.6f} m behind, {park['hip_height']:.6f} m above the crank axis;"
+          f" pelvis tilt {park['pelvis_tilt_deg']:.4f}°, body mass {park['body_mass']:.3f} kg")
+    for name in ("thigh", "shank", "foot"):
+        print(f"Park {name}: " + ", ".join(f"{k} {v:.6g}" for k, v in park[name].items()))
+    print(f"Park pedal_offset_deg {park['pedal_offset_deg']:.4f}; eq. 5 fit A = {curve['A'].round(6).tolist()},"
+          f" RMS {curve['rms_deg']:.3f}°, max {curve['max_deg']:.3f}°")
+    print(f"paper case: hip_height D1 = {d1:.6f} m")
     if args.check:
         for p in stale:
             print(f"{p.name} differs from what derive_defaults.py makes")
         return 1 if stale else 0
     for p, text in outputs.items():
         p.write_text(text)
-    print(f"hip_height D1 = {d1:.6f} m (least knee flexion {least_knee_flexion_deg(r['segments'], d1):.6f}°)")
-    print(f"foot: {r['segments']['foot']}, sole offset {r['sole_offset_deg']:.3f}°")
     return 0
 
 

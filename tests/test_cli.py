@@ -10,7 +10,6 @@ import pytest
 from pedaling.cli import main
 from pedaling.config import DEFAULT_CONFIG
 
-BASE = DEFAULT_CONFIG.read_text()
 HEADER = "crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L"
 
 
@@ -37,10 +36,9 @@ def test_solve_writes_the_csv_with_out(tmp_path, capsys):
     assert not list(tmp_path.glob(".*tmp"))  # no temporary file left behind
 
 
-def _config(tmp_path, old, new):
-    assert old in BASE
+def _config(tmp_path, text):
     path = tmp_path / "c.toml"
-    path.write_text(BASE.replace(old, new, 1))
+    path.write_text(text)
     return ["--config", str(path)]
 
 
@@ -64,14 +62,21 @@ def _trial(tmp_path, seconds=3.0, gap=False, backwards=False):
 
 CASES = {
     "missing config": (lambda t: ["--config", str(t / "none.toml")], "config file not found"),
-    "unknown key": (lambda t: _config(t, "hip_setback ", "hip_setbak "), "did you mean 'hip_setback'"),
-    "bad toml": (lambda t: _config(t, "[motion]", "[motion"), "not valid TOML"),
-    "crank in mm": (lambda t: _config(t, "crank_length  = 0.170", "crank_length = 170"), "millimetres"),
-    "step like rpm": (lambda t: _config(t, "step_deg    = 1.0", "step_deg = 60"), "cadence in rpm"),
-    "com outside": (lambda t: _config(t, "com     = 0.193512", "com = 0.9"), "outside the segment"),
-    "negative mass": (lambda t: _config(t, "mass    = 3.160900", "mass = -3"), "must be > 0"),
-    "cannot reach": (lambda t: _config(t, "hip_height    = 0.710746", "hip_height = 0.95"),
+    "unknown key": (lambda t: _config(t, "[bike]\nhip_setbak = 0.2\n"), "did you mean 'hip_setback'"),
+    "bad toml": (lambda t: _config(t, "[motion\n"), "not valid TOML"),
+    "crank in mm": (lambda t: _config(t, "[bike]\ncrank_length = 170\n"), "millimetres"),
+    "step like rpm": (lambda t: _config(t, "[motion]\nstep_deg = 60\n"), "cadence in rpm"),
+    "com outside": (lambda t: _config(t, "[shank]\ncom = 0.9\n"), "outside the segment"),
+    "negative mass": (lambda t: _config(t, "[shank]\nmass = -3\n"), "must be > 0"),
+    "cannot reach": (lambda t: _config(t, "[bike]\nhip_height = 0.95\n"),
                      "right leg cannot reach the pedal at crank angle"),
+    "bad set": (lambda t: ["--set", "bike.hip_heigth=0.7"], "--set bike.hip_heigth=0.7: [bike] unknown key"),
+    "config twice": (lambda t: ["--config", str(DEFAULT_CONFIG), "--config", str(DEFAULT_CONFIG)],
+                     "--config given twice"),
+    "cadence with trial": (lambda t: _trial(t) + ["--cadence", "30"], "--cadence does not go with --trial"),
+    "forces look like a trial": (lambda t: ["--forces", _trial(t)[1]], "this looks like a trial (it has a time_s column): use --trial"),
+    "semicolons": (lambda t: _forces(t, ["crank_angle_deg;Fx_R;Fy_R;Fx_L;Fy_L", "0;1,5;2;3;4"]),
+                   "separated by semicolons"),
     "missing forces": (lambda t: ["--forces", str(t / "none.csv")], "file not found"),
     "missing column": (lambda t: _forces(t, ["crank_angle_deg,Fx_R,Fy_R,Fx_L", "0,1,2,3"]), "missing column 'Fy_L'"),
     "nan": (lambda t: _forces(t, [HEADER] + _good_rows()[:5] + ["50,nan,1,1,1"] + _good_rows()[6:]),
@@ -109,7 +114,7 @@ def test_bad_input_exits_2_with_a_one_line_error_and_keeps_the_output_file(tmp_p
 
 def test_bad_input_in_a_real_process_prints_no_traceback(tmp_path):
     path = tmp_path / "c.toml"
-    path.write_text(BASE.replace("[bike]", "[bike]\nsaddle = 1"))
+    path.write_text("[bike]\nsaddle = 1\n")
     run = subprocess.run([sys.executable, "-m", "pedaling.cli", "solve", "--config", str(path)],
                          capture_output=True, text=True)
     assert run.returncode == 2

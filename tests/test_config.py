@@ -81,6 +81,7 @@ BAD = [
     ("[bike]\ncrank_mass = -2.0\n", "crank_mass = -2.0: must not be negative"),
     ("[motion]\nfoot_angle = [1.0, 2.0]\n", "expected [A1, A2, A3]"),
     ("[rider]\nstature = 1.8\n", "[rider] mass is needed too"),
+    ("[rider]\nstature = 18\nmass = 70\n", "[rider] stature = 18.0: expected 1.0 to 2.5 m"),
     ('extends = "missing.toml"\n', "missing.toml not found"),
     ("bike = 3\n", "[bike] must be a table, not a value"),
 ]

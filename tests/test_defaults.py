@@ -8,6 +8,7 @@ import pytest
 
 import pedaling
 from pedaling.closure import knee_flexion
+from pedaling.config import PAPER_CONFIG
 from pedaling.forces import default_pedal_forces
 from conftest import PROJECT, SHARED
 
@@ -32,8 +33,8 @@ def test_fourier_series_reproduces_the_park2022_samples_within_half_a_newton():
     np.testing.assert_allclose(F[:180, 2:], F[180:360, :2], rtol=0, atol=1e-9)
 
 
-def test_default_hip_height_gives_a_least_knee_flexion_of_30_degrees(default_config):
-    r = pedaling.solve(default_config, "reference")
+def test_the_paper_case_hip_height_gives_a_least_knee_flexion_of_30_degrees():
+    r = pedaling.solve(pedaling.load_config(PAPER_CONFIG), "reference")
     for shank, thigh in (("theta4", "theta5"), ("theta6", "theta7")):
         least = np.degrees(knee_flexion(r[shank], r[thigh])).min()
         assert least == pytest.approx(30.0, abs=1e-3)

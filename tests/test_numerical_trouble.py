@@ -38,9 +38,10 @@ def test_left_leg_shorter_is_named_as_the_left(default_config):
 
 
 @pytest.mark.filterwarnings("ignore:left knee within")  # the left knee extends as far, later
+@pytest.mark.filterwarnings("ignore::pedaling.plausibility.PlausibilityWarning")  # below 20°, too
 @pytest.mark.parametrize("solver", ["reference", "pinocchio"])
 def test_knee_near_full_extension_warns_with_angle_and_condition_number(default_config, solver):
-    config = _with_hip(default_config, 0.740)  # least flexion 2.6° (default: 30°)
+    config = _with_hip(default_config, 0.711)  # least flexion 3.0° (default: 28.0°)
     with pytest.warns(NearSingularWarning, match=r"right knee within .*° of full extension at crank angle \d+° \(loop Jacobian condition number"):
         pedaling.solve(config, solver)
 

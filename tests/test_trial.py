@@ -35,6 +35,12 @@ def drifting_crank(rng, seconds, rate, rpm=60.0, drift=0.08):
 
 
 @pytest.fixture(scope="module")
+def at_60(default_config):
+    """The default rider at 60 rpm, with forces stated to be measured there (no cadence warning)."""
+    return default_config.with_values({"motion.cadence_rpm": 60.0, "pedal_forces.cadence_rpm": 60.0})
+
+
+@pytest.fixture(scope="module")
 def steady_trial(tmp_path_factory):
     t = np.arange(0.0, 5.3, 1e-3)
     q1 = 2 * math.pi * t - math.radians(30)  # 60 rpm, starting 30° before top dead centre
@@ -42,12 +48,12 @@ def steady_trial(tmp_path_factory):
 
 
 @pytest.mark.parametrize("solver", ["reference", "pinocchio"])
-def test_constant_cadence_trial_cycle_mean_equals_the_periodic_solution(default_config, steady_trial, solver):
-    config = replace(default_config, trial=replace(default_config.trial, filter_forces=False))
+def test_constant_cadence_trial_cycle_mean_equals_the_periodic_solution(at_60, steady_trial, solver):
+    config = replace(at_60, trial=replace(at_60.trial, filter_forces=False))
     trial = pedaling.solve_trial(config, steady_trial, solver)
     assert trial.cycles.count == 5
     np.testing.assert_allclose(trial.cycles.cadence_rpm, 60.0, rtol=1e-9)
-    periodic = pedaling.solve(default_config, solver)
+    periodic = pedaling.solve(at_60, solver)
     mean = trial.cycles.mean_result()
     for name in periodic.names:
         scale = max(1.0, np.abs(periodic[name]).max())
@@ -55,10 +61,10 @@ def test_constant_cadence_trial_cycle_mean_equals_the_periodic_solution(default_
     assert max(trial.cycles.sd[n].max() for n in ("M_knee_R", "M_hip_L")) < 1e-6
 
 
-def test_filtered_forces_stay_within_a_tenth_of_a_newton_metre(default_config, steady_trial):
+def test_filtered_forces_stay_within_a_tenth_of_a_newton_metre(at_60, steady_trial):
     """The default 10 Hz low-pass only trims the pedal forces' harmonics above the 8th."""
-    mean = pedaling.solve_trial(default_config, steady_trial, "reference").cycles.mean_result()
-    periodic = pedaling.solve(default_config, "reference")
+    mean = pedaling.solve_trial(at_60, steady_trial, "reference").cycles.mean_result()
+    periodic = pedaling.solve(at_60, "reference")
     for name in ("M_hip_R", "M_knee_R", "M_ankle_R", "M_crank"):
         assert np.abs(mean[name] - periodic[name]).max() < 0.1
 

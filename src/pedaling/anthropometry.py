@@ -71,8 +71,9 @@ def de_leva_segments(stature: float, mass: float, sex: str = "male") -> dict:
 
 
 def rider_segments(rider, r) -> dict:
-    """The de Leva segments of a config's [rider] (both stature and mass needed)."""
-    missing = [k for k in ("stature", "mass") if getattr(rider, k) is None]
+    """The de Leva segments of a config's [rider], where a user's layer sets its stature and mass
+    (both needed: the embedded default's body mass does not stand in for the user's)."""
+    missing = [k for k in ("stature", "mass") if not r.set_by_user("rider", k)]
     if missing:
         raise ConfigError(f"{r.where('rider')}: [rider] {missing[0]} is needed too: segments are"
                           " scaled from stature and body mass together")

@@ -189,7 +189,8 @@ def build(chain: Layers) -> Config:
     rider = Rider(stature=optional(r, "rider", "stature"), mass=optional(r, "rider", "mass"),
                   sex=choice(r, "rider", "sex", ("male", "female")),
                   pelvis_tilt_deg=number(r, "rider", "pelvis_tilt_deg"))
-    from_rider = rider_segments(rider, r) if r.set_by_user("rider", "stature") or r.set_by_user("rider", "mass") else {}
+    # a stature given in a user's layer scales every segment from de Leva (with that layer's mass)
+    from_rider = rider_segments(rider, r) if r.set_by_user("rider", "stature") else {}
     legs = {side: _leg(r, side, from_rider) for side in ("right", "left")}
     motion = MotionSettings(cadence_rpm=number(r, "motion", "cadence_rpm"),
                             step_deg=number(r, "motion", "step_deg"),

@@ -95,7 +95,10 @@ def pedal_forces_from_csv(path: str | Path, motion: Motion, offsets: dict | None
     from scipy.interpolate import CubicSpline  # here, not at import: it takes 0.8 s to load
 
     path = Path(path)
-    columns = read_columns(path, ["crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS])
+    columns = read_columns(path, ["crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS], optional=["time_s"])
+    if "time_s" in columns:
+        raise InputDataError(f"{path}: this looks like a trial (it has a time_s column): use --trial, not"
+                             " --forces (a force profile is one cycle over crank angle)")
     kind = "global" if FORCE_COLUMNS[0] in columns else "pedal"
     names = FORCE_COLUMNS if kind == "global" else PEDAL_FRAME_COLUMNS
     angles = columns["crank_angle_deg"]

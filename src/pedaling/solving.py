@@ -17,7 +17,8 @@ from .config import Config, load_config
 from .cycles import CycleTable, cycle_table
 from .derived import pedal_offsets, with_derived
 from .errors import PedalingError
-from .forces import default_pedal_forces, pedal_forces_from_csv
+from . import plausibility
+from .forces import default_forces_cadence_rpm, default_pedal_forces, pedal_forces_from_csv
 from .motion import Motion, constant_cadence
 from .result import Result
 from .topology import CRANK_SIGN, SIDES
@@ -93,8 +94,23 @@ def solve(config: Config | None = None, solver: str = DEFAULT_SOLVER, *, forces=
     """
     config = config if config is not None else load_config()
     run = make_solver(config, solver, threads)
+    periodic = motion is None
     motion = motion if motion is not None else constant_cadence(config)
-    return with_derived(solve_in_chunks(run, motion, pedal_forces_for(config, motion, forces)), config)
+    result = with_derived(solve_in_chunks(run, motion, pedal_forces_for(config, motion, forces)), config)
+    plausibility.warn(plausibility.check_joint_angles(result))
+    if periodic:
+        plausibility.warn(plausibility.check_cadence(config.motion.cadence_rpm, forces_cadence_rpm(config, forces)))
+    return result
+
+
+def forces_cadence_rpm(config: Config, forces=None) -> float | None:
+    """The cadence [rpm] the pedal forces were measured at, where known: [pedal_forces]
+    cadence_rpm, or the embedded default's own when no file or array replaces them."""
+    if config.pedal_forces.cadence_rpm is not None:
+        return config.pedal_forces.cadence_rpm
+    if forces is None and config.pedal_forces.file is None:
+        return default_forces_cadence_rpm()
+    return None
 
 
 def solve_in_chunks(run, motion: Motion, pedal_forces: np.ndarray, chunk: int = CHUNK_FRAMES,
@@ -138,6 +154,7 @@ def solve_trial(config: Config | None, path: str | Path, solver: str = DEFAULT_S
     motion, pedal_forces = trial_motion(read_trial(path, config), config, path)
     samples = solve_in_chunks(make_solver(config, solver, threads), motion, pedal_forces, chunk, progress)
     samples = with_derived(samples, config)
+    plausibility.warn(plausibility.check_joint_angles(samples))
     return TrialResult(samples, cycle_table(samples, config.motion.step_deg))
 
 
