@@ -50,7 +50,7 @@ def test_static_leg_under_gravity_carries_the_hand_computed_gravity_moments(defa
         np.testing.assert_allclose(r[f"M_ankle_{side}"], ankle, rtol=0, atol=1e-10)
         weight = sum(lk.m[b] for b in ((5, 4, 2) if side == "R" else (7, 6, 3))) * 9.81
         np.testing.assert_allclose(r[f"Ry_hip_{side}"], weight, rtol=1e-12)
-    np.testing.assert_allclose(r["M_crank"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(r["M_crank"], 0.0, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("solver", SOLVERS)
@@ -72,13 +72,13 @@ def test_static_crank_under_known_pedal_force_without_gravity(default_config, so
         pedal = sign * lk.L[1] / 2 * e(q1)
         knee = hip + lk.L[th] * e(r[t_th])
         ankle = knee + lk.L[sh] * e(r[t_sh])
-        np.testing.assert_allclose(r[f"M_ankle_{side}"], cross(pedal - ankle, f), atol=1e-9)
-        np.testing.assert_allclose(r[f"M_knee_{side}"], cross(pedal - knee, f), atol=1e-9)
-        np.testing.assert_allclose(r[f"M_hip_{side}"], cross(pedal - hip, f), atol=1e-9)
+        np.testing.assert_allclose(r[f"M_ankle_{side}"], cross(pedal - ankle, f), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(r[f"M_knee_{side}"], cross(pedal - knee, f), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(r[f"M_hip_{side}"], cross(pedal - hip, f), rtol=0, atol=1e-9)
         for joint in ("hip", "knee", "ankle"):  # the force passes through the leg unchanged
-            np.testing.assert_allclose(r[f"Rx_{joint}_{side}"], f[:, 0], atol=1e-10)
-            np.testing.assert_allclose(r[f"Ry_{joint}_{side}"], f[:, 1], atol=1e-10)
-    np.testing.assert_allclose(r["Rx_crank"], -(F[:, 0] + F[:, 2]), atol=1e-10)
+            np.testing.assert_allclose(r[f"Rx_{joint}_{side}"], f[:, 0], rtol=0, atol=1e-10)
+            np.testing.assert_allclose(r[f"Ry_{joint}_{side}"], f[:, 1], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(r["Rx_crank"], -(F[:, 0] + F[:, 2]), rtol=0, atol=1e-10)
 
 
 @pytest.mark.parametrize("solver", SOLVERS)

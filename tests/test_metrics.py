@@ -7,9 +7,11 @@ import pytest
 
 import pedaling
 from pedaling.config import config_from_dict
+from pedaling.cycles import cycle_table
+from pedaling.energy import crank_power
 from pedaling.metrics import (
-    crank_power, cycle_mean, index_of_effectiveness, joint_work, left_right_balance, moment_cost,
-    pedal_smoothness, summary, torque_effectiveness, work)
+    action_shares, cycle_mean, index_of_effectiveness, joint_work, left_right_balance, moment_cost,
+    pedal_smoothness, summary, torque_effectiveness, work, work_by_action)
 from pedaling.result import COLUMNS, Result
 from riders import random_riders
 
@@ -94,3 +96,78 @@ def test_summed_joint_work_equals_crank_work_over_a_periodic_cycle(raw):
     legs = sum(row["positive"] + row["negative"] for row in joint_work(result).values())
     crank = sum(work(result, crank_power(result)))
     assert legs == pytest.approx(crank, rel=1e-6, abs=1e-9)
+
+
+def test_torque_sin_plus_half_tells_torque_effectiveness_and_smoothness_from_their_alternatives():
+    """τ = sin θ + 0.5: net mean 0.5, positive part (√3 + 2π/3)/(2π), peak 1.5, so
+    TE = π / (√3 + 2π/3) = 0.8045 (abs() would give 1, the negative part alone −0.24) and
+    PS = 1/3 (mean |τ| over peak would differ)."""
+    q1 = np.radians(np.linspace(0.0, 360.0, N))
+    r = synthetic(**tangential(np.sin(q1) + 0.5))
+    assert torque_effectiveness(r, "R") == pytest.approx(math.pi / (math.sqrt(3) + 2 * math.pi / 3), rel=1e-6)
+    assert pedal_smoothness(r, "R") == pytest.approx(1 / 3, rel=1e-6)
+
+
+def test_moment_cost_of_unequal_legs_with_moments_that_change_sign():
+    """Right hip 2 sin θ (mean |M| = 4/π), right knee 3, left knee −1, the rest 0:
+    sqrt(((4/π)² + 3² + 1²) / 2). Without abs the hip's mean is 0; the right leg twice gives
+    sqrt((4/π)² + 3²)."""
+    q1 = np.radians(np.linspace(0.0, 360.0, N))
+    r = synthetic(M_hip_R=2 * np.sin(q1), M_knee_R=np.full(N, 3.0), M_knee_L=np.full(N, -1.0))
+    assert moment_cost(r) == pytest.approx(math.sqrt(((4 / math.pi) ** 2 + 9 + 1) / 2), rel=1e-6)
+
+
+def test_each_legs_work_shares_add_up_to_one_and_share_its_own_legs_work_only():
+    q1 = np.radians(np.linspace(0.0, 360.0, N))
+    r = synthetic(M_hip_R=np.full(N, -30.0), dtheta5=np.full(N, 1.0),  # hip extensor, ω_thigh = −1: +30 W
+                  M_knee_R=np.full(N, 10.0), dtheta4=np.full(N, -1.0), M_hip_L=5 * np.sin(q1), dtheta7=np.full(N, 2.0))
+    rows = joint_work(r)
+    assert rows["hip_R"]["positive"] == pytest.approx(30.0, rel=1e-12)
+    # knee: ω_shank − ω_thigh = +1 − (−1) = 2 rad/s at 10 N·m: 20 J; the right leg's shares 0.6 and 0.4
+    assert (rows["hip_R"]["share"], rows["knee_R"]["share"]) == pytest.approx((0.6, 0.4), rel=1e-12)
+    for s in "RL":
+        assert sum(rows[f"{j}_{s}"]["share"] for j in ("hip", "knee", "ankle")) == pytest.approx(1.0, abs=1e-12)
+    assert rows["hip_L"]["share"] == pytest.approx(1.0, abs=1e-12)  # the left leg's only working joint
+
+
+def test_work_by_action_follows_the_sign_of_the_anatomical_moment():
+    """Right hip: extensor moment (M_hip < 0) while the thigh turns back, then a flexor moment
+    while it turns forward: positive work in both halves, extension then flexion."""
+    q1 = np.radians(np.linspace(0.0, 360.0, N))
+    flexor_half = np.sin(q1) < 0
+    m_hip = np.where(flexor_half, 8.0, -8.0)  # CCW +: negative is extensor
+    omega = np.where(flexor_half, 1.0, -1.0)  # ω_thigh = −θ̇5: positive power in both halves
+    r = synthetic(M_hip_R=m_hip, dtheta5=-omega)
+    by_action = work_by_action(r, "R")
+    assert by_action["hip_extension"] == pytest.approx(4.0, rel=1e-3) and by_action["hip_flexion"] == pytest.approx(4.0, rel=1e-3)
+    assert by_action["knee_extension"] == by_action["ankle_plantarflexion"] == 0.0
+    shares = action_shares(r, "R")
+    assert sum(shares.values()) == pytest.approx(1.0, abs=1e-12) and shares["hip_extension"] == pytest.approx(0.5, rel=1e-3)
+
+
+def test_default_case_shares_add_up_to_100_percent_per_leg_and_action():
+    m = summary(pedaling.solve(None, "reference"))
+    for s in "RL":
+        assert sum(m[f"share_positive_work_{j}_{s}"] for j in ("hip", "knee", "ankle")) == pytest.approx(1.0, abs=1e-12)
+        assert sum(v for k, v in m.items() if k.startswith("share_") and k.endswith(f"_{s}")
+                   and not k.startswith("share_positive")) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_cycle_sd_of_cycles_scaled_by_one_plus_a_tenth_k_is_known_in_closed_form():
+    """Cycle k of n = 6 scaled by 1 + 0.1 k: the mean is v (1 + 0.1 (n − 1)/2) and the SD across
+    cycles (ddof 1) |v| · 0.1 · sqrt(n (n + 1) / 12). Samples fall on the grid's angles, so the
+    resampling is exact."""
+    n, per_turn = 6, 720  # 0.5° samples
+    q1 = np.arange(n * per_turn + 1) * (2 * math.pi / per_turn)
+    k = np.minimum(np.floor(q1 / (2 * math.pi)), n - 1)
+    shape = 3 + np.cos(q1)
+    columns = {name: np.zeros(q1.size) for name in COLUMNS}
+    columns.update(crank_angle_deg=np.degrees(q1), time_s=q1 / (2 * math.pi), q1=q1, dq1=np.full(q1.size, 2 * math.pi),
+                   M_knee_R=shape * (1 + 0.1 * k))
+    table = cycle_table(Result(columns), step_deg=1.0)
+    assert table.count == n
+    grid_shape = 3 + np.cos(np.radians(table.crank_angle_deg))
+    inner = slice(0, -1)  # the 360° point of the last cycle is the first of none
+    np.testing.assert_allclose(table.mean["M_knee_R"][inner], (grid_shape * (1 + 0.1 * (n - 1) / 2))[inner], rtol=1e-12)
+    np.testing.assert_allclose(table.sd["M_knee_R"][inner], (grid_shape * 0.1 * math.sqrt(n * (n + 1) / 12))[inner],
+                               rtol=1e-9)

@@ -16,9 +16,18 @@ from pedaling.pinocchio_solver.augmented import BatchRNEA
 from pedaling.pinocchio_solver.kinematics import LoopKinematics
 from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute
 from pedaling.pinocchio_solver.urdf import urdf_text
-from pedaling.compare import TOLERANCE, column_kind
+from pedaling.compare import column_kind
 from conftest import PROJECT
 from riders import random_riders
+
+
+# The cross-check's own tolerances, by kind of column: the largest difference measured over the
+# default, the paper's case and 40 seeded riders (seed 2026), times about 50 (at most 100).
+AGREEMENT = {  # kind: (tolerance, measured)
+    "grid": (0.0, 0.0), "angle": (5e-14, 8.9e-16), "joint angle": (3e-12, 5.7e-14),  # rad, deg
+    "rate": (1e-12, 2.1e-14), "acceleration": (1.5e-11, 3.0e-13),  # rad/s, rad/s²
+    "force": (5e-11, 9.1e-13), "moment": (2e-11, 3.8e-13), "power": (1.5e-10, 3.1e-12),  # N, N·m, W
+}
 
 
 def _assert_solvers_agree(config, forces=None):
@@ -26,7 +35,7 @@ def _assert_solvers_agree(config, forces=None):
     b = pedaling.solve(config, "reference", forces=forces)
     assert a.names == b.names and a.names[:len(pedaling.COLUMNS)] == list(pedaling.COLUMNS)
     for name in a.names:
-        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=TOLERANCE[column_kind(name)],
+        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=AGREEMENT[column_kind(name)][0],
                                    err_msg=name)
 
 

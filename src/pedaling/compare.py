@@ -5,28 +5,22 @@ from __future__ import annotations
 import numpy as np
 
 from .result import Result
+from .table import unit_of
 
-# Tolerances of `pedaling compare` (issue 3), by the kind of column.
-TOLERANCE = {"angle": 1e-10, "rate": 1e-9, "acceleration": 1e-8, "moment": 1e-8, "force": 1e-8,
-             "power": 1e-8, "grid": 1e-12}
-UNIT = {"angle": "rad", "rate": "rad/s", "acceleration": "rad/s²", "moment": "N·m", "force": "N",
-        "power": "W", "grid": ""}
+# The user-facing thresholds of `pedaling compare`, by the kind of column: far above rounding
+# (the solvers agree to about 1e-12 of each unit), far below anything a user could read.
+TOLERANCE = {"angle": 1e-10, "joint angle": 1e-8, "rate": 1e-9, "acceleration": 1e-8, "moment": 1e-8,
+             "force": 1e-8, "power": 1e-8, "grid": 1e-12}
+KIND_OF_UNIT = {"rad": "angle", "deg": "joint angle", "rad/s": "rate", "rad/s²": "acceleration",
+                "N·m": "moment", "N": "force", "W": "power", "s": "grid"}
+UNIT = {kind: unit for unit, kind in KIND_OF_UNIT.items()}
 
 
 def column_kind(name: str) -> str:
+    """The kind of a result column, from its unit (the grid: crank angle and time)."""
     if name in ("crank_angle_deg", "time_s"):
         return "grid"
-    if name.startswith("dd"):
-        return "acceleration"
-    if name.startswith("d") and (name[1:].startswith("q") or name[1:].startswith("theta")):
-        return "rate"
-    if name.startswith(("q", "theta")):
-        return "angle"
-    if name.startswith(("F", "Rx_", "Ry_")):
-        return "force"
-    if name.startswith("P_") or name == "crank_power":
-        return "power"
-    return "moment"
+    return KIND_OF_UNIT[unit_of(name)]
 
 
 def differences(a: Result, b: Result) -> list[tuple[str, float, float]]:
