@@ -9,9 +9,8 @@ and mj_rnePostConstraint for the joint reaction forces.
 
 from __future__ import annotations
 
-import numpy as np
-
 import mujoco
+import numpy as np
 
 from pedaling.closure import assemble_leg
 from pedaling.config import Config

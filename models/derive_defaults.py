@@ -227,6 +227,10 @@ def _seg(name: str, v: dict, note: str) -> str:
 
 def default_toml(p: dict, curve: dict) -> str:
     A = curve["A"]
+    foot_note = f"talus + calcaneus + toes: ankle to their pedal point (toes origin); com {1000 * p['foot']['off_line']:.1f} mm off"
+    offset_note = (f"{PEDAL_ANGLE_OFFSET_DEG:g}° (their model) + {p['spindle_below_calcn']:.3f}° (ankle-spindle below the"
+                   f" calcaneus x axis) - {p['sole_below_calcn']:.3f}° (heel-toe line below it)")
+    fit_note = f"RMS {curve['rms_deg']:.2f}°, max {curve['max_deg']:.2f}°"
     return f"""# The embedded default case of pedaling (written by models/derive_defaults.py: edit that, not this).
 # Every input from one study: Park, S., Caldwell, G. E., Umberger, B. R. (2022), A direct collocation
 # framework for optimal control simulation of pedaling using OpenSim, PLoS ONE 17(2): e0264346:
@@ -245,8 +249,8 @@ crank_mass    = 0.0       # kg
 
 {_seg("shank", p["shank"], f"tibia: knee to ankle locations; com {1000 * p['shank']['off_line']:.1f} mm off the line")}
 
-{_seg("foot", p["foot"], f"talus + calcaneus + toes: ankle to their pedal point (toes origin); com {1000 * p['foot']['off_line']:.1f} mm off")}
-pedal_offset_deg = {p['pedal_offset_deg']:.4f}  # deg: {PEDAL_ANGLE_OFFSET_DEG:g}° (their model) + {p['spindle_below_calcn']:.3f}° (ankle-spindle below the calcaneus x axis) - {p['sole_below_calcn']:.3f}° (heel-toe line below it)
+{_seg("foot", p["foot"], foot_note)}
+pedal_offset_deg = {p['pedal_offset_deg']:.4f}  # deg: {offset_note}
 
 [rider]
 mass = {p['body_mass']:.4f}           # kg, the sum of their model's bodies (not used to scale: no stature given)
@@ -256,7 +260,7 @@ pelvis_tilt_deg = {p['pelvis_tilt_deg']:.4f}  # deg, anterior: their pelvis weld
 [motion]
 cadence_rpm = {60.0 / SECONDS_PER_REV:.6f}  # 60 / {SECONDS_PER_REV} s per revolution, the cadence of their data
 step_deg    = 1.0          # grid 0, 1, ..., 360°
-# eq. 5 fitted to their measured mean pedal angle (q = 90° + pedal angle + pedal_offset_deg): RMS {curve['rms_deg']:.2f}°, max {curve['max_deg']:.2f}°
+# eq. 5 fitted to their measured mean pedal angle (q = 90° + pedal angle + pedal_offset_deg): {fit_note}
 foot_angle  = [{A[0]:.6f}, {A[1]:.6f}, {A[2]:.6f}]
 
 [pedal_forces]          # no file: the embedded Park et al. (2022) mean, park2022_pedal_forces.toml

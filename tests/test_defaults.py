@@ -3,8 +3,8 @@ Park et al. (2022) rider, bike, cadence, forces and pedal angle; the paper's cas
 
 import math
 import subprocess
-import warnings
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -15,6 +15,7 @@ from pedaling.config import PAPER_CONFIG
 from pedaling.forces import default_pedal_forces
 from pedaling.metrics import cycle_mean
 from pedaling.plausibility import PlausibilityWarning
+
 from conftest import PROJECT, SHARED
 
 needs_shared = pytest.mark.skipif(not (SHARED / "data").is_dir(), reason="../shared/data is absent")

@@ -10,6 +10,7 @@ import pedaling
 from pedaling.config import config_from_dict
 from pedaling.energy import energy_rate, joint_powers
 from pedaling.linkage import Linkage
+
 from riders import random_riders
 
 SOLVERS = ["reference", "pinocchio"]

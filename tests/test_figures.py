@@ -2,10 +2,9 @@
 
 import numpy as np
 import pytest
-
-import pedaling
 from matplotlib.image import imread
 
+import pedaling
 from pedaling.cli import main
 from pedaling.config import DEFAULT_CONFIG
 

@@ -10,9 +10,20 @@ from pedaling.config import config_from_dict
 from pedaling.cycles import cycle_table
 from pedaling.energy import crank_power
 from pedaling.metrics import (
-    action_shares, cycle_mean, index_of_effectiveness, joint_work, left_right_balance, moment_cost,
-    pedal_smoothness, summary, torque_effectiveness, work, work_by_action)
+    action_shares,
+    cycle_mean,
+    index_of_effectiveness,
+    joint_work,
+    left_right_balance,
+    moment_cost,
+    pedal_smoothness,
+    summary,
+    torque_effectiveness,
+    work,
+    work_by_action,
+)
 from pedaling.result import COLUMNS, Result
+
 from riders import random_riders
 
 N = 3601

@@ -5,19 +5,21 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import pedaling
 from pedaling.closure import NearSingularWarning
 from pedaling.compare import column_kind
-from test_pinocchio_solver import AGREEMENT
 from pedaling.config import config_from_dict
 from pedaling.energy import energy_rate, joint_powers
 from pedaling.errors import ConvergenceError, GeometryError, PedalingError
 from pedaling.linkage import Linkage
 from pedaling.motion import constant_cadence
 from pedaling.reference.kinematics import newton_raphson
+
 from riders import random_rider
+from test_pinocchio_solver import AGREEMENT
 
 
 def _with_hip(config, hip_height):
@@ -27,7 +29,8 @@ def _with_hip(config, hip_height):
 
 @pytest.mark.parametrize("solver", ["reference", "pinocchio"])
 def test_unreachable_pedal_names_side_angles_and_millimetres(default_config, solver):
-    with pytest.raises(GeometryError, match=r"right leg cannot reach the pedal at crank angle \d+° to \d+° \(\d+ frames\): the leg is \d+\.\d mm short"):
+    pattern = r"right leg cannot reach the pedal at crank angle \d+° to \d+° \(\d+ frames\): the leg is \d+\.\d mm short"
+    with pytest.raises(GeometryError, match=pattern):
         pedaling.solve(_with_hip(default_config, 0.80), solver)
 
 

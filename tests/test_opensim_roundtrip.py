@@ -6,6 +6,7 @@ import pytest
 import pedaling
 from pedaling.cli import main
 from pedaling.config import config_from_dict
+
 from riders import random_riders
 
 osim = pytest.importorskip("opensim", reason="the opensim group is not installed (uv sync --group opensim)")

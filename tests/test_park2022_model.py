@@ -16,6 +16,7 @@ import pytest
 
 import pedaling
 from pedaling.derived import joint_angles_deg
+
 from conftest import SHARED
 
 opensim = pytest.importorskip("opensim")

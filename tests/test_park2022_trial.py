@@ -9,6 +9,7 @@ import pytest
 import pedaling
 from pedaling.metrics import cycle_mean
 from pedaling.motion import Motion, crank_grid
+
 from conftest import SHARED
 
 DATA = SHARED / "data" / "park2022" / "left_pedal_mean_sd.csv"

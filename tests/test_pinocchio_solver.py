@@ -9,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 import pedaling
+from pedaling.compare import column_kind
 from pedaling.config import config_from_dict
 from pedaling.motion import constant_cadence
 from pedaling.pinocchio_solver import Solver, build
@@ -16,10 +17,9 @@ from pedaling.pinocchio_solver.augmented import BatchRNEA
 from pedaling.pinocchio_solver.kinematics import LoopKinematics
 from pedaling.pinocchio_solver.model import JOINTS, joint_angles_from_absolute
 from pedaling.pinocchio_solver.urdf import urdf_text
-from pedaling.compare import column_kind
+
 from conftest import PROJECT
 from riders import random_riders
-
 
 # The cross-check's own tolerances, by kind of column: the largest difference measured over the
 # default, the paper's case and 40 seeded riders (seed 2026), times about 50 (at most 100).

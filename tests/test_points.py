@@ -7,6 +7,7 @@ import pedaling
 from pedaling.config import config_from_dict
 from pedaling.linkage import Linkage
 from pedaling.points import Points, point_paths
+
 from riders import random_riders
 
 

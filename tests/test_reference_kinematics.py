@@ -9,8 +9,15 @@ from pedaling.config import config_from_dict
 from pedaling.linkage import Linkage
 from pedaling.motion import constant_cadence, foot_angle_curve
 from pedaling.reference.kinematics import (
-    L_matrices, jacobian_B, jacobian_J, loop_functions, newton_raphson, solve_kinematics,
-    velocity_coefficients)
+    L_matrices,
+    jacobian_B,
+    jacobian_J,
+    loop_functions,
+    newton_raphson,
+    solve_kinematics,
+    velocity_coefficients,
+)
+
 from riders import random_riders
 
 

@@ -20,8 +20,7 @@ from .data import data_path
 from .errors import ConfigError
 from .layers import Layers
 from .topology import SEGMENTS, side_code
-from .validation import (check_bike, check_motion, check_segment, choice, flag, number, optional,
-                         triple)
+from .validation import check_bike, check_motion, check_segment, choice, flag, number, optional, triple
 
 DEFAULT_CONFIG = data_path("default.toml")
 PAPER_CONFIG = data_path("paper.toml")
@@ -148,11 +147,11 @@ class Config:
         'rider.toml (extends base.toml) with --set bike.hip_height=0.69'."""
         return self.layers.describe()
 
-    def with_values(self, values: dict, label: str = "--set") -> "Config":
+    def with_values(self, values: dict, label: str = "--set") -> Config:
         """A copy with some keys changed ({"motion.cadence_rpm": 60.0}), validated like a file's."""
         return build(self.layers.with_values(values, label))
 
-    def with_motion(self, **changes) -> "Config":
+    def with_motion(self, **changes) -> Config:
         """A copy with some [motion] keys changed (validated like the file's)."""
         return self.with_values({f"motion.{k}": v for k, v in changes.items()}, "with_motion()")
 

@@ -6,7 +6,6 @@ and pedal offsets); `with_derived` returns a new Result and leaves its argument 
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from .energy import crank_power, joint_powers

@@ -79,15 +79,15 @@ class Layer:
 class Layers:
     layers: tuple = field(default_factory=tuple)
 
-    def _plus(self, layer: Layer) -> "Layers":
+    def _plus(self, layer: Layer) -> Layers:
         check_schema(layer.table, SCHEMA, layer.label)
         return Layers((*self.layers, layer))
 
-    def with_table(self, table: dict, label: str, source: Path | None = None, user=True) -> "Layers":
+    def with_table(self, table: dict, label: str, source: Path | None = None, user=True) -> Layers:
         folder = source.parent if source is not None else None
         return self._plus(Layer(label, table, folder, user, source))
 
-    def with_file(self, path: Path, depth: int = 0, user=True) -> "Layers":
+    def with_file(self, path: Path, depth: int = 0, user=True) -> Layers:
         """This chain, then the files `path` extends (base first), then `path` itself."""
         if depth > MAX_EXTENDS:
             raise ConfigError(f"{path}: extends more than {MAX_EXTENDS} files deep (a cycle?)")
@@ -103,14 +103,14 @@ class Layers:
             chain = chain.with_file(base_path, depth + 1, user)
         return chain.with_table(table, str(path), path, user)
 
-    def with_sets(self, sets) -> "Layers":
+    def with_sets(self, sets) -> Layers:
         chain = self
         for text in sets:
             key, value = parse_set(text)
             chain = chain.with_values({key: value}, f"--set {text}")
         return chain
 
-    def with_values(self, values: dict, label: str) -> "Layers":
+    def with_values(self, values: dict, label: str) -> Layers:
         table: dict = {}
         for key, value in values.items():
             *tables, name = key.split(".")
@@ -133,7 +133,7 @@ class Layers:
             text += f" (extends {' <- '.join(reversed(files[:-1]))})"
         return text + (f" with {', '.join(sets)}" if sets else "")
 
-    def reader(self) -> "Reader":
+    def reader(self) -> Reader:
         return Reader(self.layers)
 
 

@@ -30,7 +30,7 @@ class Linkage:
     g: float
 
     @classmethod
-    def from_config(cls, config: Config) -> "Linkage":
+    def from_config(cls, config: Config) -> Linkage:
         L, d, m, I = (np.zeros(BODY_COUNT) for _ in range(4))
         L[CRANK] = 2.0 * config.bike.crank_length
         m[CRANK] = config.bike.crank_mass

@@ -172,9 +172,9 @@ def compare(sources):
         ratio = v["cadence_rpm"] / values[0]["cadence_rpm"]
         if abs(ratio - 1) > 0.10:
             warnings.warn(f"cadence {v['cadence_rpm']:.1f} rpm in {s.label} against {values[0]['cadence_rpm']:.1f}"
-                          f" in {first.label}: every moment depends on it")
+                          f" in {first.label}: every moment depends on it", stacklevel=2)
         if (s.config.bike, s.config.right, s.config.left) != (first.config.bike, first.config.right, first.config.left):
-            warnings.warn(f"the riders or bikes of {first.label} and {s.label} differ")
+            warnings.warn(f"the riders or bikes of {first.label} and {s.label} differ", stacklevel=2)
     names = list(values[0])
     columns = {"metric": np.array(names, dtype=object)}
     for s, v in zip(sources, values):

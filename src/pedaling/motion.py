@@ -33,7 +33,7 @@ class Motion:
     def __len__(self) -> int:
         return self.q.shape[0]
 
-    def with_reduced_crank(self) -> "Motion":
+    def with_reduced_crank(self) -> Motion:
         """The same motion with q1 taken modulo 2π, for the geometry: an unwrapped q1 of many
         turns would cost sin, cos and every angle difference their last digits (one ulp of
         5000 rad is 1e-12). The solvers report the original, continuous q1."""
@@ -41,7 +41,7 @@ class Motion:
         q[:, 0] = np.mod(q[:, 0], 2.0 * math.pi)
         return Motion(self.crank_angle_deg, self.time_s, q, self.dq, self.ddq)
 
-    def __getitem__(self, frames: slice) -> "Motion":
+    def __getitem__(self, frames: slice) -> Motion:
         """The frames `frames` (a slice) of this motion."""
         return Motion(self.crank_angle_deg[frames], self.time_s[frames], self.q[frames],
                       self.dq[frames], self.ddq[frames])

@@ -40,7 +40,7 @@ class Result(Table):
 
     @classmethod
     def from_solution(cls, crank_angle_deg, time_s, phi, dphi, ddphi, pedal_forces,
-                      moments: dict, reactions: dict, solver: str) -> "Result":
+                      moments: dict, reactions: dict, solver: str) -> Result:
         """Assemble the table from body-indexed angles (N, 8) and per-joint moments (N,) and
         reactions (N, 2), keyed by JOINT_NAMES."""
         cols: dict[str, np.ndarray] = {"crank_angle_deg": np.asarray(crank_angle_deg, float),

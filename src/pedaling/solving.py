@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from . import plausibility
 from .config import Config, load_config
 from .cycles import CycleTable, cycle_table
 from .derived import pedal_offsets, with_derived
 from .errors import PedalingError
-from . import plausibility
 from .forces import default_forces_cadence_rpm, default_pedal_forces, pedal_forces_from_csv
 from .motion import Motion, constant_cadence
 from .result import Result

@@ -18,9 +18,9 @@ import re
 import numpy as np
 
 from .config import Config
+from .energy import crank_power
 from .errors import ConfigError, PedalingError
 from .metrics import cycle_mean, moment_cost
-from .energy import crank_power
 from .table import Table
 from .topology import JOINTS
 

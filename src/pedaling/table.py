@@ -67,7 +67,7 @@ class Table:
     def __repr__(self) -> str:
         return f"{self.kind}({len(self)} rows, {len(self.columns)} columns{self._details()})"
 
-    def with_columns(self, extra: dict) -> "Table":
+    def with_columns(self, extra: dict) -> Table:
         """A new table of the same kind with `extra` columns appended (or replaced); this one
         is left as it is."""
         new = object.__new__(type(self))

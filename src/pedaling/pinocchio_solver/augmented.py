@@ -18,7 +18,6 @@ import numpy as np
 import pinocchio as pin
 
 
-
 def reaction_model(model: pin.Model) -> pin.Model:
     """`model` (gravity, joints, bodies) with a massless slider `<joint>_slider` at every
     joint's placement, between the parent and the joint. Its axes are the joint frame's."""

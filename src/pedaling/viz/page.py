@@ -10,6 +10,7 @@ import meshcat
 import umsgpack
 
 import pedaling
+
 from .scene import Posed, build_scene, cycle_animation
 
 VIEWER_SCRIPT = os.path.join(os.path.dirname(meshcat.__file__), "viewer", "dist", "main.min.js")
