@@ -12,6 +12,7 @@ product with the path weights W gives every point at every frame.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -45,23 +46,23 @@ def point_paths(linkage: Linkage) -> dict[str, tuple[np.ndarray, dict[int, float
     return paths
 
 
-_WEIGHTS: dict = {}  # _path_weights by geometry (lengths and hip), for repeated solves
-
-
 def _path_weights(linkage: Linkage):
-    """(index {name: row}, weights W (K, 8) [m], origins o (K, 2, 1) [m]) of point_paths."""
-    key = (linkage.L.tobytes(), linkage.d.tobytes(), linkage.D1, linkage.D2)
-    if key not in _WEIGHTS:
-        paths = point_paths(linkage)
-        weights, origins = np.zeros((len(paths), 8)), np.zeros((len(paths), 2, 1))
-        for k, (origin, path) in enumerate(paths.values()):
-            origins[k, :, 0] = origin
-            for body, length in path.items():
-                weights[k, body] = length
-        if len(_WEIGHTS) >= 256:  # a long sweep: keep the memory bounded
-            _WEIGHTS.clear()
-        _WEIGHTS[key] = ({name: k for k, name in enumerate(paths)}, weights, origins)
-    return _WEIGHTS[key]
+    """(index {name: row}, weights W (K, 8) [m], origins o (K, 2, 1) [m]) of point_paths,
+    kept per geometry (lengths and hip) for repeated solves."""
+    return _weights_of(linkage.L.tobytes(), linkage.d.tobytes(), linkage.D1, linkage.D2)
+
+
+@functools.lru_cache(maxsize=256)
+def _weights_of(L: bytes, d: bytes, D1: float, D2: float):
+    linkage = Linkage(np.frombuffer(L), np.frombuffer(d), np.zeros(8), np.zeros(8), D1, D2, 0.0)
+    paths = point_paths(linkage)
+    weights, origins = np.zeros((len(paths), 8)), np.zeros((len(paths), 2, 1))
+    for k, (origin, path) in enumerate(paths.values()):
+        origins[k, :, 0] = origin
+        for body, length in path.items():
+            weights[k, body] = length
+    weights.flags.writeable = origins.flags.writeable = False
+    return {name: k for k, name in enumerate(paths)}, weights, origins
 
 
 class Points:

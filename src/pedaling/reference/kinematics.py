@@ -19,7 +19,7 @@ from ..closure import assemble_legs, wrap
 from ..errors import ConvergenceError
 from ..linkage import Linkage
 
-TOLERANCE = 1e-13  # [m] largest loop-function residual accepted (issue 2)
+TOLERANCE = 1e-13  # [m] largest loop-function residual accepted (eqs. 1-4)
 MAX_ITERATIONS = 30
 # Columns of θ: theta4 right shank, theta5 right thigh, theta6 left shank, theta7 left thigh.
 

@@ -1,0 +1,22 @@
+"""Each example in examples/ runs as a user would run it, and prints what it says it prints."""
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import PROJECT
+
+EXAMPLES = {"solve_and_plot.py": ("peak knee extension", "figure files"),
+            "trial.py": ("cycles, cadence", "peak knee extension"),
+            "sweep.py": ("least knee flexion", "in the 25-35° rule")}
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_runs_and_prints_its_numbers(name, tmp_path):
+    run = subprocess.run([sys.executable, str(PROJECT / "examples" / name), str(tmp_path)], capture_output=True,
+                         text=True, cwd=tmp_path, timeout=300)
+    assert run.returncode == 0, run.stderr
+    for text in EXAMPLES[name]:
+        assert text in run.stdout, run.stdout
+    assert "Traceback" not in run.stderr
