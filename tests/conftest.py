@@ -1,3 +1,4 @@
+import os
 import sys
 from pathlib import Path
 
@@ -6,7 +7,8 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))  # tests/riders.py
 
 PROJECT = Path(__file__).resolve().parents[1]
-SHARED = PROJECT.parent / "shared"
+# ../shared beside the project; PEDALING_SHARED points elsewhere (a mutation run's copy of the tree)
+SHARED = Path(os.environ.get("PEDALING_SHARED", PROJECT.parent / "shared"))
 
 
 @pytest.fixture(scope="session")
