@@ -244,6 +244,7 @@ hip_height    = {p['hip_height']:.6f}  # m, D1: their hip joint centre above the
 hip_setback   = {p['hip_setback']:.6f}  # m, D2: and behind it (pelvis welded at {p['pelvis_tilt_deg']:.2f}° tilt)
 crank_inertia = 0.0       # kg·m² (their 23.53 is the ergometer's flywheel: left out, so M_crank is the pedals' torque)
 crank_mass    = 0.0       # kg
+seat_tube_angle = 73.0    # deg from the horizontal: used with saddle_height (absent: the hip is given directly)
 
 {_seg("thigh", p["thigh"], f"femur: hip to the walker knee's location; com {1000 * p['thigh']['off_line']:.1f} mm off the line")}
 
@@ -256,6 +257,8 @@ pedal_offset_deg = {p['pedal_offset_deg']:.4f}  # deg: {offset_note}
 mass = {p['body_mass']:.4f}           # kg, the sum of their model's bodies (not used to scale: no stature given)
 sex = "male"
 pelvis_tilt_deg = {p['pelvis_tilt_deg']:.4f}  # deg, anterior: their pelvis welded at -0.2 rad
+hip_above_saddle = 0.09   # m, hip joint centre above the saddle top (with [bike] saddle_height; an assumption, README)
+hip_behind_saddle = 0.0   # m, and behind it
 
 [motion]
 cadence_rpm = {60.0 / SECONDS_PER_REV:.6f}  # 60 / {SECONDS_PER_REV} s per revolution, the cadence of their data

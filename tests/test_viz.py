@@ -123,3 +123,35 @@ def test_killed_parent_leaves_no_meshcat_server_holding_the_ports():
     if not _port_closes(url):
         listeners = subprocess.run(["ss", "-ltnp"], capture_output=True, text=True).stdout
         pytest.fail(f"{url} still open after the server exited:\n{listeners}")
+
+
+def _listening(port: int) -> set[str]:
+    """Local addresses with a socket listening on `port` (from /proc/net/tcp and tcp6)."""
+    found = set()
+    for table, width in (("/proc/net/tcp", 8), ("/proc/net/tcp6", 32)):
+        try:
+            lines = open(table).read().splitlines()[1:]
+        except FileNotFoundError:
+            continue
+        for line in lines:
+            local, state = line.split()[1], line.split()[3]
+            address, hex_port = local.split(":")
+            if state == "0A" and int(hex_port, 16) == port:  # 0A: LISTEN
+                if width == 8:
+                    found.add(socket.inet_ntop(socket.AF_INET, bytes.fromhex(address)[::-1]))
+                else:
+                    raw = b"".join(bytes.fromhex(address[i:i + 8])[::-1] for i in range(0, 32, 8))
+                    found.add(socket.inet_ntop(socket.AF_INET6, raw))
+    return found
+
+
+def test_view_listens_on_127_0_0_1_only_by_default():
+    proc, url, server_pid = _start_view()
+    try:
+        assert url.startswith("http://127.0.0.1:")
+        port = int(re.match(r"https?://[^:/]+:(\d+)", url).group(1))
+        assert _listening(port) == {"127.0.0.1"}
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=15)
+        _wait_gone(server_pid)

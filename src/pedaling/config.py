@@ -179,11 +179,33 @@ def config_from_dict(raw: dict, source: Path | None = None) -> Config:
     return build(_layers.default_layers(DEFAULT_CONFIG).with_table(raw, label, source))
 
 
+def hip_from_saddle(r) -> tuple[float, float]:
+    """(hip_height D1, hip_setback D2) [m] from a fitter's saddle measurements: the saddle top at
+    `saddle_height` from the crank axis along the seat tube, `seat_tube_angle` [deg] above the
+    horizontal, and the hip joint centre `hip_above_saddle` above and `hip_behind_saddle` behind
+    that point ([rider]; an assumption of this package, see the README: Saddle measurements)."""
+    for key in ("hip_height", "hip_setback"):
+        if r.set_by_user("bike", key):
+            raise ConfigError(f"{r.where('bike', key)}: [bike] {key} and saddle_height both given: the hip is"
+                              " placed from the saddle or given directly, not both")
+    height, angle = number(r, "bike", "saddle_height"), number(r, "bike", "seat_tube_angle")
+    if not 0.3 < height < 1.2:
+        raise ConfigError(f"{r.where('bike', 'saddle_height')}: [bike] saddle_height = {height}: expected 0.3 to 1.2 m")
+    if not 45.0 < angle < 90.0:
+        raise ConfigError(f"{r.where('bike', 'seat_tube_angle')}: [bike] seat_tube_angle = {angle}: expected 45 to 90°"
+                          " (from the horizontal)")
+    a = math.radians(angle)
+    return (height * math.sin(a) + number(r, "rider", "hip_above_saddle"),
+            height * math.cos(a) + number(r, "rider", "hip_behind_saddle"))
+
+
 def build(chain: Layers) -> Config:
     """Validate the merged layers and build the Config."""
     r = chain.reader()
-    bike = Bike(**{k: number(r, "bike", k) for k in ("crank_length", "hip_height", "hip_setback",
-                                                     "crank_inertia", "crank_mass")})
+    values = {k: number(r, "bike", k) for k in ("crank_length", "hip_height", "hip_setback", "crank_inertia", "crank_mass")}
+    if r.set_by_user("bike", "saddle_height"):
+        values["hip_height"], values["hip_setback"] = hip_from_saddle(r)
+    bike = Bike(**values)
     check_bike(bike, r)
     rider = Rider(stature=optional(r, "rider", "stature"), mass=optional(r, "rider", "mass"),
                   sex=choice(r, "rider", "sex", ("male", "female")),

@@ -22,11 +22,12 @@ _TRIAL_COLUMNS = ("time_s", "crank_angle_deg", "Fx_R", "Fy_R", "Fx_L", "Fy_L", "
 _LEG = {"thigh": _SEGMENT, "shank": _SEGMENT, "foot": (*_SEGMENT, "pedal_offset_deg")}
 # table -> its keys (a tuple) or its subtables (a dict); "extends" is a top-level key of files.
 SCHEMA = {
-    "bike": ("crank_length", "hip_height", "hip_setback", "crank_inertia", "crank_mass"),
+    "bike": ("crank_length", "hip_height", "hip_setback", "crank_inertia", "crank_mass", "saddle_height",
+             "seat_tube_angle"),
     **_LEG,
     "right": _LEG,
     "left": _LEG,
-    "rider": ("stature", "mass", "sex", "pelvis_tilt_deg"),
+    "rider": ("stature", "mass", "sex", "pelvis_tilt_deg", "hip_above_saddle", "hip_behind_saddle"),
     "motion": ("cadence_rpm", "step_deg", "foot_angle"),
     "pedal_forces": ("file", "frame", "cadence_rpm", "power_w"),
     "environment": ("gravity",),

@@ -25,7 +25,8 @@ import numpy as np
 from .config import Config
 from .errors import PedalingError
 from .pinocchio_solver.model import JOINTS, joint_angles_from_absolute
-from .result import ANGLE_NAMES, Result
+from .result import Result
+from .topology import ANGLE_NAMES, SIDES
 from .writing import write_text_atomic
 
 PAD = 30  # frames of periodic padding at each end of the cycle
@@ -36,7 +37,8 @@ FILES = ("pedaling.osim", "coordinates.mot", "pedal_loads.mot", "external_loads.
 
 
 def _v(*values) -> str:
-    return " ".join(f"{v:.17g}" for v in values)
+    """Numbers as the shortest text that reads back to the same double."""
+    return " ".join(repr(float(v)) for v in values)
 
 
 def _frame(name, parent, translation=(0.0, 0.0, 0.0)) -> str:
@@ -45,7 +47,7 @@ def _frame(name, parent, translation=(0.0, 0.0, 0.0)) -> str:
 
 
 def _body(name, mass, com, izz) -> str:
-    return (f'<Body name="{name}"><mass>{mass:.17g}</mass><mass_center>{_v(0, com, 0)}</mass_center>'
+    return (f'<Body name="{name}"><mass>{_v(mass)}</mass><mass_center>{_v(0, com, 0)}</mass_center>'
             f'<inertia>{_v(izz, 0.01 * izz, izz, 0, 0, 0)}</inertia></Body>')
 
 
@@ -53,7 +55,7 @@ def _pin_joint(name, parent, child, offset, default) -> str:
     parent_path = "/ground" if parent == "ground" else f"/bodyset/{parent}"
     return (f'<PinJoint name="{name}"><socket_parent_frame>{parent}_offset</socket_parent_frame>'
             f'<socket_child_frame>{child}_offset</socket_child_frame><coordinates><Coordinate name="{name}">'
-            f'<default_value>{default:.17g}</default_value><range>-1000 1000</range><clamped>false</clamped>'
+            f'<default_value>{_v(default)}</default_value><range>-1000 1000</range><clamped>false</clamped>'
             f'<locked>false</locked></Coordinate></coordinates><frames>'
             f'{_frame(f"{parent}_offset", parent_path, (offset[0], offset[1], 0.0))}'
             f'{_frame(f"{child}_offset", f"/bodyset/{child}")}</frames></PinJoint>')
@@ -67,8 +69,8 @@ def model_xml(config: Config, pose: dict) -> str:
     bodies = [_body("crank", max(b.crank_mass, MIN_CRANK_MASS), 0.0, b.crank_inertia)]
     joints = [_pin_joint("crank", "ground", "crank", (0.0, 0.0), pose["crank"])]
     constraints = []
-    for side, s in (("right", "R"), ("left", "L")):
-        leg = config.leg(side)
+    for s in SIDES:
+        leg = config.leg(s)
         parent, offset = "ground", (-b.hip_setback, b.hip_height)
         for joint in ("hip", "knee", "ankle"):
             seg = getattr(leg, SEGMENT_OF[joint])
@@ -92,7 +94,7 @@ def model_xml(config: Config, pose: dict) -> str:
 def _mot(name: str, header: list[str], rows: np.ndarray, degrees: bool) -> str:
     lines = [name, "version=1", f"nRows={rows.shape[0]}", f"nColumns={rows.shape[1]}",
              f"inDegrees={'yes' if degrees else 'no'}", "endheader", "\t".join(header)]
-    lines += ["\t".join(f"{v:.17g}" for v in row) for row in rows]
+    lines += ["\t".join(repr(v) for v in row.tolist()) for row in rows]
     return "\n".join(lines) + "\n"
 
 
@@ -130,7 +132,7 @@ def export_opensim(config: Config, result: Result, out: str | Path, periodic: bo
     b = config.bike
     columns, header, loads = [time], ["time"], []
     for s, col in (("R", 0), ("L", 2)):
-        leg = config.leg("right" if s == "R" else "left")
+        leg = config.leg(s)
         F = np.column_stack((forces[:, col], forces[:, col + 1], np.zeros(len(time))))
         for body, sign, point in ((f"foot_{s}", -1.0, (0.0, leg.foot.length, 0.0)),
                                   ("crank", 1.0, (0.0, (1 if s == "R" else -1) * b.crank_length, 0.0))):

@@ -15,14 +15,18 @@ KEY_HELP = {
              "hip_height": ("m", "D1, the hip joint centre above the crank axis"),
              "hip_setback": ("m", "D2, the hip joint centre behind the crank axis"),
              "crank_inertia": ("kg·m²", "about the crank axis"),
-             "crank_mass": ("kg", "on the axis (loads only the bearing)")},
+             "crank_mass": ("kg", "on the axis (loads only the bearing)"),
+             "saddle_height": ("m", "crank axis to saddle top along the seat tube (instead of hip_height, hip_setback)"),
+             "seat_tube_angle": ("deg", "the seat tube above the horizontal, with saddle_height")},
     "segment": {"length": ("m", "proximal to distal joint (foot: ankle to pedal spindle)"),
                 "mass": ("kg", ""), "com": ("m", "centre of mass from the proximal joint"),
                 "inertia": ("kg·m²", "centroidal, about z"),
                 "pedal_offset_deg": ("deg", "the ankle-to-spindle line below the sole (pedal platform) line")},
     "rider": {"stature": ("m", "with mass: every segment from de Leva (1996), scaled"),
               "mass": ("kg", "body mass"), "sex": ("", '"male" or "female" (de Leva\'s fractions)'),
-              "pelvis_tilt_deg": ("deg", "anterior tilt +, enters the hip flexion angle")},
+              "pelvis_tilt_deg": ("deg", "anterior tilt +, enters the hip flexion angle"),
+              "hip_above_saddle": ("m", "hip joint centre above the saddle top, with saddle_height"),
+              "hip_behind_saddle": ("m", "hip joint centre behind the saddle top, with saddle_height")},
     "motion": {"cadence_rpm": ("rpm", "0: a static case"), "step_deg": ("deg", "the crank-angle grid step"),
                "foot_angle": ("rad", "A1, A2, A3 of eq. 5: q2 = A1 sin q1 + A2 cos q1 + A3")},
     "pedal_forces": {"file": ("", "CSV of one cycle (absent: the embedded Park et al. 2022 mean)"),
@@ -34,7 +38,7 @@ KEY_HELP = {
               "filter_forces": ("", "low-pass the forces too"), "file": ("", "the trial a condition names"),
               "pedal_offset_deg": ("deg", "older spelling of [foot] pedal_offset_deg")},
 }
-OPTIONAL = {("rider", "stature"), ("rider", "mass"), ("pedal_forces", "file"), ("pedal_forces", "cadence_rpm"),
+OPTIONAL = {("rider", "stature"), ("bike", "saddle_height"), ("pedal_forces", "file"), ("pedal_forces", "cadence_rpm"),
             ("pedal_forces", "power_w"), ("trial", "cutoff_hz"), ("trial", "file"), ("trial", "pedal_offset_deg")}
 
 

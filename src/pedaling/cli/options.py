@@ -61,19 +61,19 @@ def trial_parent() -> argparse.ArgumentParser:
 
 
 def config_from_args(args):
-    """The config of --config with --set, --cadence, --step and --power applied, in that order."""
-    sets = list(getattr(args, "sets", []))
-    for flag, key in (("cadence", "motion.cadence_rpm"), ("step", "motion.step_deg"),
-                      ("power", "pedal_forces.power_w")):
-        value = getattr(args, flag, None)
-        if value is not None:
-            sets.append(f"{key}={value!r}")
+    """The config of --config with --set, then --cadence, --step and --power applied (each named
+    by its flag in the header and in any error)."""
     if getattr(args, "trial", None) is not None:
         for flag in ("cadence", "forces", "power"):
             if getattr(args, flag, None) is not None:
                 raise PedalingError(f"--{flag} does not go with --trial: the trial holds its own"
                                     f" {'cadence' if flag == 'cadence' else 'pedal forces'}")
-    return load_config(getattr(args, "config", None), sets)
+    config = load_config(getattr(args, "config", None), getattr(args, "sets", []))
+    for flag, key in (("cadence", "motion.cadence_rpm"), ("step", "motion.step_deg"), ("power", "pedal_forces.power_w")):
+        value = getattr(args, flag, None)
+        if value is not None:
+            config = config.with_values({key: value}, f"--{flag} {value:g}")
+    return config
 
 
 def check_out(path, what="file"):
