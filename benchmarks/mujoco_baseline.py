@@ -16,8 +16,8 @@ from pedaling.closure import assemble_leg
 from pedaling.config import Config
 from pedaling.linkage import Linkage
 from pedaling.motion import Motion
-
-JOINTS = ("crank", "hip_R", "knee_R", "ankle_R", "hip_L", "knee_L", "ankle_L")
+from pedaling.topology import JOINT_NAMES as JOINTS
+from pedaling.topology import SIDES
 
 
 def mjcf(config: Config) -> str:
@@ -29,8 +29,8 @@ def mjcf(config: Config) -> str:
                 f'<inertial pos="0 {seg.com:.17g} 0" mass="{seg.mass:.17g}" diaginertia="{inertia}"/>{child}</body>')
 
     legs = ""
-    for s, side in (("R", "right"), ("L", "left")):
-        leg = config.leg(side)
+    for s in SIDES:
+        leg = config.leg(s)
         foot = body(f"foot_{s}", f"ankle_{s}", f"0 {leg.shank.length:.17g} 0", leg.foot,
                     f'<site name="spindle_{s}" pos="0 {leg.foot.length:.17g} 0"/>')
         shank = body(f"shank_{s}", f"knee_{s}", f"0 {leg.thigh.length:.17g} 0", leg.shank, foot)
@@ -89,8 +89,8 @@ class MujocoBaseline:
         # first frame from the closed-form assembly, then each frame from the previous one
         lk = Linkage.from_config(self.config)
         q_in = motion.q
-        t4, t5 = assemble_leg(lk, "right", q_in[:1, 0], q_in[:1, 1])
-        t6, t7 = assemble_leg(lk, "left", q_in[:1, 0], q_in[:1, 2])
+        t4, t5 = assemble_leg(lk, "R", q_in[:1, 0], q_in[:1, 1])
+        t6, t7 = assemble_leg(lk, "L", q_in[:1, 0], q_in[:1, 2])
         qpos = np.zeros(m.nq)
         for name, value in {"crank": -q_in[0, 0], "hip_R": -t5[0], "knee_R": t5[0] - t4[0],
                             "ankle_R": t4[0] - q_in[0, 1], "hip_L": -t7[0], "knee_L": t7[0] - t6[0],

@@ -11,7 +11,7 @@ from riders import random_riders
 
 osim = pytest.importorskip("opensim", reason="the opensim group is not installed (uv sync --group opensim)")
 
-JOINTS = ("crank", "hip_R", "knee_R", "ankle_R", "hip_L", "knee_L", "ankle_L")
+from pedaling.topology import JOINT_NAMES as JOINTS  # noqa: E402
 
 
 def run_inverse_dynamics(folder, monkeypatch):
