@@ -35,7 +35,8 @@ def test_compare_trials_overlays_two_configs_and_tabulates_the_difference(tmp_pa
     assert lines[0] == "metric,default,higher,higher - default,higher change %"
     rows = {line.split(",")[0]: [float(v) for v in line.split(",")[1:]] for line in lines[1:]}
     a, b, diff, pct = rows["moment_cost_Nm"]
-    assert diff == b - a and pct == pytest.approx(100 * (b - a) / a, rel=1e-12) and a != b
+    # written at 6 significant digits (a summary table)
+    assert diff == pytest.approx(b - a, abs=2e-4) and pct == pytest.approx(100 * (b - a) / a, rel=1e-4) and a != b
     assert 0 < rows["balance_R_pct"][0] < 100  # a percentage, as everywhere
     # the same pedal forces at the same cadence do the same crank work whatever the saddle
     assert rows["crank_work_J"][2] == pytest.approx(0.0, abs=1e-9)
@@ -55,3 +56,34 @@ def test_compare_trials_takes_a_trial_with_its_sd_bands(tmp_path, capsys):
     assert main(["compare-trials", str(DEFAULT_CONFIG), str(trial), "--solver", "reference", "--out", str(out)]) == 0
     _opens(out)
     assert "mean_crank_power_W" in capsys.readouterr().out
+
+
+def test_compare_trials_of_two_visits_names_riders_warns_on_cadence_and_reports_mean_sd_and_change(tmp_path, capsys):
+    from pedaling.forces import default_pedal_forces
+
+    rng = np.random.default_rng(11)
+    paths, configs = [], []
+    for name, rpm, hip in (("before", 60.0, 0.68), ("after", 75.0, 0.69)):
+        t = np.arange(0.0, 6 * 60 / rpm + 1.0, 2e-3)
+        q1 = 2 * np.pi * rpm / 60 * t - 0.4
+        F = default_pedal_forces(q1) + rng.normal(0, 3.0, (t.size, 4))
+        paths.append(tmp_path / f"{name}.csv")
+        np.savetxt(paths[-1], np.column_stack((t, np.degrees(q1) % 360, F)), delimiter=",", comments="",
+                   header="time_s,crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L")
+        configs.append(tmp_path / f"{name}.toml")
+        configs[-1].write_text(f"[bike]\nhip_height = {hip}\n")
+    out = tmp_path / "cmp"
+    argv = ["compare-trials", *map(str, paths), "--config", str(configs[0]), "--config", str(configs[1]),
+            "--labels", "before", "after", "--solver", "reference", "--out", str(out)]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert f"before: {configs[0]}" in captured.out and f"after: {configs[1]}" in captured.out
+    assert "warning: cadence 75.0 rpm in after against 60.0 in before" in captured.err
+    assert "warning: the riders or bikes of before and after differ" in captured.err
+    lines = (out / "metrics.csv").read_text().splitlines()
+    assert lines[0] == "metric,before,before SD,after,after SD,after - before,after change %"
+    rows = {line.split(",")[0]: line.split(",")[1:] for line in lines[1:]}
+    assert float(rows["cycles"][0]) >= 5 and float(rows["cadence_rpm"][2]) == pytest.approx(75.0, abs=0.1)
+    peak = [float(v) for v in rows["peak_extensor_knee_R_Nm"]]
+    assert peak[1] > 0 and peak[5] == pytest.approx(100 * (peak[2] - peak[0]) / abs(peak[0]), rel=1e-3)
+    assert "peak_extensor_knee_R_Nm" in captured.out and "after change %" in captured.out

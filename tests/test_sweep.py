@@ -62,3 +62,17 @@ def test_sweep_command_writes_a_row_for_every_combination(tmp_path, capsys):
     assert lines[0].split(",")[:4] == ["bike.hip_height", "bike.crank_length", "status", "reason"]
     assert len(lines) == 4 and lines[1].startswith("0.66,0.17,ok,")
     assert lines[3].startswith("0.98,0.17,skipped,")
+
+
+def test_a_1281_combination_sweep_writes_every_row_and_prints_a_few_lines(tmp_path, capsys):
+    out = tmp_path / "big.csv"
+    code = main(["sweep", "--vary", "bike.hip_height=0.60:0.72:61", "--vary", "bike.crank_length=0.160:0.180:21",
+                 "--solver", "reference", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 0
+    assert len(captured.out.splitlines()) <= 3 and len(captured.err.splitlines()) <= 4, captured.err
+    lines = out.read_text().splitlines()
+    assert len(lines) == 1282
+    status = [line.split(",")[2] for line in lines[1:]]
+    assert set(status) == {"ok", "skipped"} and status.count("skipped") > 0
+    assert lines[1].startswith("0.6,0.16,ok,")

@@ -196,3 +196,39 @@ def test_solve_trial_command_writes_samples_and_cycles(steady_trial, tmp_path, c
     assert len(out.read_text().splitlines()) == 5301
     header = cycles.read_text().splitlines()[0].split(",")
     assert header[:3] == ["crank_angle_deg", "time_s_mean", "time_s_sd"] and "M_knee_R_sd" in header
+
+
+def test_per_cycle_table_has_a_row_per_revolution_whose_means_match_the_mean_curve(at_60, tmp_path, capsys):
+    """Ten revolutions at a drifting cadence: the per-cycle rows, the cycle index of every
+    sample, and the mean over the rows of a linear metric (mean crank torque) equal to the mean
+    curve's to rounding; of the peaks, work and power (not linear in the resampled columns)
+    within twice what varies between cycles."""
+    rng = np.random.default_rng(3)
+    t, q1 = drifting_crank(rng, 10.9, 500.0, rpm=60.0, drift=0.03)
+    path = write_trial(tmp_path / "ten.csv", t, q1, default_pedal_forces(q1))
+    trial = pedaling.solve_trial(at_60, path, "reference")
+    per_cycle, mean = trial.per_cycle, trial.cycles.mean_result()
+    assert len(per_cycle) == trial.cycles.count in (9, 10)
+    cycle = trial.samples["cycle"]
+    assert set(np.unique(cycle)) == {-1.0, *map(float, range(len(per_cycle)))}
+    inside = cycle >= 0
+    np.testing.assert_array_less(trial.samples["crank_angle_cycle_deg"][inside], 360.0 + 1e-9)
+    report = pedaling.metrics.report(mean)
+    # linear in the resampled values: equal to rounding
+    assert np.mean(per_cycle["mean_crank_torque_Nm"]) == pytest.approx(report["mean_crank_torque_Nm"], rel=1e-12)
+    for name in ("peak_extensor_knee_R_Nm", "peak_extensor_hip_R_Nm", "positive_work_hip_R_J", "mean_crank_power_W"):
+        spread = np.std(per_cycle[name], ddof=1)
+        assert abs(np.mean(per_cycle[name]) - report[name]) <= 2 * spread + 1e-6, name
+    assert pedaling.metrics.summary(trial)["mean_crank_power_W"] == pytest.approx(report["mean_crank_power_W"])
+    out = tmp_path / "per_cycle.csv"
+    assert main(["solve", "--trial", str(path), "--per-cycle-out", str(out), "--solver", "reference",
+                 "--set", "motion.cadence_rpm=60", "--set", "pedal_forces.cadence_rpm=60"]) == 0
+    printed = capsys.readouterr().out
+    assert f"across {len(per_cycle)} cycles (mean ± SD): cadence" in printed and "peak extensor" in printed
+    lines = out.read_text().splitlines()
+    assert len(lines) == len(per_cycle) + 1 and lines[0].startswith("cycle,start_s,cadence_rpm,")
+    assert repr(trial).startswith(f"TrialResult({len(trial.samples)} samples")
+
+
+def test_solve_trial_takes_none_for_the_default_config(steady_trial):
+    assert pedaling.solve_trial(None, steady_trial, "reference").cycles.count == 5

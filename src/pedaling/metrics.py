@@ -119,8 +119,32 @@ def moment_cost(result: Result) -> float:
     return float(np.sqrt(total / 2.0))
 
 
-def summary(result: Result) -> dict[str, float]:
-    """Every scalar metric of the cycle, by name (units in the names)."""
+def peaks(result: Result) -> dict[str, float]:
+    """Per leg joint and side: the peak extensor moment (the largest anatomical moment, signed,
+    [N·m]) and the peak flexor moment (the smallest, negative when the moment turns flexor),
+    each with its crank angle [deg]; the peak knee and ankle compression and shear [N] where the
+    result has them."""
+    out = {}
+    angle = result["crank_angle_deg"]
+    for s in SIDES:
+        for joint in LEG_JOINTS:
+            values = result[f"{ANATOMICAL_OF[joint][0]}_{s}"]
+            hi, lo = int(np.argmax(values)), int(np.argmin(values))
+            out[f"peak_extensor_{joint}_{s}_Nm"], out[f"peak_extensor_{joint}_{s}_at_deg"] = float(values[hi]), float(angle[hi])
+            out[f"peak_flexor_{joint}_{s}_Nm"], out[f"peak_flexor_{joint}_{s}_at_deg"] = float(values[lo]), float(angle[lo])
+        for load in ("knee_compression", "knee_shear", "ankle_compression", "ankle_shear"):
+            if f"{load}_{s}" in result:
+                values = result[f"{load}_{s}"]
+                k = int(np.argmax(np.abs(values)))
+                out[f"peak_{load}_{s}_N"] = float(values[k])
+    return out
+
+
+def summary(result) -> dict[str, float]:
+    """Every scalar metric of the cycle, by name (units in the names); of a trial (a
+    TrialResult), its cycle mean's."""
+    if hasattr(result, "cycles") and hasattr(result, "samples"):
+        result = result.cycles.mean_result()
     out = {"mean_crank_torque_Nm": cycle_mean(result, result["M_crank"]),
            "mean_crank_power_W": cycle_mean(result, crank_power(result)),
            "crank_work_J": sum(work(result, crank_power(result))),
@@ -138,6 +162,7 @@ def summary(result: Result) -> dict[str, float]:
     for s in SIDES:
         for action, share in action_shares(result, s).items():
             out[f"share_{action}_{s}"] = share
+    out.update(peaks(result))
     return out
 
 
@@ -160,29 +185,39 @@ def report(result: Result) -> dict[str, float]:
 
 def compare(sources):
     """The metrics of two or more conditions side by side, then each one's change from the
-    first (absolute and %): a Table with a row per metric. Warns when the cadences differ by
-    more than 10 % or the riders differ."""
+    first (absolute and %): a Table with a row per metric (`metrics.report`'s, and `cycles`).
+    A trial's value is the mean across its cycles, with its SD beside it; a periodic
+    solution's has no SD. Warns when the cadences differ by more than 10 % or the riders differ."""
     import warnings
 
+    from .per_cycle import mean_sd
     from .table import Table
 
-    values = [report(s.result) for s in sources]
-    first = sources[0]
-    for s, v in zip(sources[1:], values[1:]):
-        ratio = v["cadence_rpm"] / values[0]["cadence_rpm"]
-        if abs(ratio - 1) > 0.10:
-            warnings.warn(f"cadence {v['cadence_rpm']:.1f} rpm in {s.label} against {values[0]['cadence_rpm']:.1f}"
-                          f" in {first.label}: every moment depends on it", stacklevel=2)
+    stats = []
+    for s in sources:
+        if getattr(s, "per_cycle", None) is not None and len(s.per_cycle):
+            stats.append({**mean_sd(s.per_cycle), "cycles": (float(len(s.per_cycle)), float("nan"))})
+        else:
+            stats.append({**{k: (v, float("nan")) for k, v in report(s.result).items()}, "cycles": (float("nan"),) * 2})
+    first, base_cadence = sources[0], stats[0]["cadence_rpm"][0]
+    for s, st in zip(sources[1:], stats[1:]):
+        cadence = st["cadence_rpm"][0]
+        if abs(cadence / base_cadence - 1) > 0.10:
+            warnings.warn(f"cadence {cadence:.1f} rpm in {s.label} against {base_cadence:.1f} in {first.label}:"
+                          " every moment depends on it", stacklevel=2)
         if (s.config.bike, s.config.right, s.config.left) != (first.config.bike, first.config.right, first.config.left):
             warnings.warn(f"the riders or bikes of {first.label} and {s.label} differ", stacklevel=2)
-    names = list(values[0])
+    names = ["cycles"] + [n for n in stats[0] if n != "cycles"]
     columns = {"metric": np.array(names, dtype=object)}
-    for s, v in zip(sources, values):
-        columns[s.label] = np.array([v[n] for n in names])
+    with_sd = any(getattr(s, "per_cycle", None) is not None for s in sources)
+    for s, st in zip(sources, stats):
+        columns[s.label] = np.array([st[n][0] for n in names])
+        if with_sd:
+            columns[f"{s.label} SD"] = np.array([st[n][1] for n in names])
     base = columns[first.label]
     for s in sources[1:]:
         diff = columns[s.label] - base
         columns[f"{s.label} - {first.label}"] = diff
         with np.errstate(divide="ignore", invalid="ignore"):
             columns[f"{s.label} change %"] = np.where(base != 0, 100 * diff / np.abs(base), np.nan)
-    return Table(columns)
+    return Table(columns, precision=6)

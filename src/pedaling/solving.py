@@ -15,7 +15,9 @@ import numpy as np
 
 from . import plausibility
 from .config import Config, load_config
-from .cycles import CycleTable, cycle_table
+from .cycles import CycleTable, Revolutions, cycle_columns, cycle_table
+from .per_cycle import per_cycle_table
+from .table import Table
 from .derived import pedal_offsets, with_derived
 from .errors import PedalingError
 from .forces import default_forces_cadence_rpm, default_pedal_forces, pedal_forces_from_csv
@@ -137,11 +139,16 @@ def solve_in_chunks(run, motion: Motion, pedal_forces: np.ndarray, chunk: int = 
 
 @dataclass
 class TrialResult:
-    """A measured trial solved: `samples` (one row per sample) and `cycles` (mean and SD per
-    grid angle across the complete revolutions)."""
+    """A measured trial solved: `samples` (one row per sample, with its `cycle` and
+    `crank_angle_cycle_deg`), `cycles` (mean and SD per grid angle across the complete
+    revolutions) and `per_cycle` (one row of metrics per revolution, per_cycle.py)."""
 
     samples: Result
     cycles: CycleTable
+    per_cycle: Table
+
+    def __repr__(self) -> str:
+        return f"TrialResult({len(self.samples)} samples, {self.cycles.count} cycles, solver={self.samples.solver!r})"
 
 
 def solve_trial(config: Config | None, path: str | Path, solver: str = DEFAULT_SOLVER, *,
@@ -154,7 +161,10 @@ def solve_trial(config: Config | None, path: str | Path, solver: str = DEFAULT_S
     motion, pedal_forces = trial_motion(read_trial(path, config), config, path)
     samples = solve_in_chunks(make_solver(config, solver, threads), motion, pedal_forces, chunk, progress)
     samples = with_derived(samples, config)
+    samples = samples.with_columns(cycle_columns(samples))
     plausibility.warn(plausibility.check_joint_angles(samples))
-    return TrialResult(samples, cycle_table(samples, config.motion.step_deg))
+    revolutions = Revolutions(samples, config.motion.step_deg)
+    return TrialResult(samples, cycle_table(samples, revolutions=revolutions),
+                       per_cycle_table(samples, revolutions=revolutions))
 
 

@@ -90,3 +90,26 @@ def format_metrics(result: Result) -> str:
 
 def _pct(fraction: float) -> str:
     return f"{100 * fraction:.1f} %" if fraction == fraction else "-"
+
+
+def format_per_cycle(per_cycle) -> str:
+    """Mean ± SD across a trial's cycles of the numbers people report (per_cycle.py)."""
+    from .per_cycle import mean_sd
+    from .topology import LEG_JOINTS
+
+    if len(per_cycle) == 0:
+        return "no complete revolution"
+    stats = mean_sd(per_cycle)
+
+    def cell(name, digits=2):
+        m, s = stats[name]
+        return f"{m:.{digits}f} ± {s:.{digits}f}"
+
+    lines = [f"across {len(per_cycle)} cycles (mean ± SD): cadence {cell('cadence_rpm', 1)} rpm,"
+             f" mean crank power {cell('mean_crank_power_W', 1)} W"]
+    lines.append(f"{'[N·m], work [J]':<16}{'peak extensor':>18}{'peak flexor':>18}{'positive work':>17}{'negative work':>17}")
+    for s in SIDES:
+        for joint in LEG_JOINTS:
+            lines.append(f"{joint + '_' + s:<16}{cell(f'peak_extensor_{joint}_{s}_Nm'):>18}{cell(f'peak_flexor_{joint}_{s}_Nm'):>18}"
+                         f"{cell(f'positive_work_{joint}_{s}_J'):>17}{cell(f'negative_work_{joint}_{s}_J'):>17}")
+    return "\n".join(lines)

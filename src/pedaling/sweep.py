@@ -125,7 +125,8 @@ def _run_batch(job):
 def sweep(base: Config, axes: list[tuple[str, list[float]]], solver: str = "pinocchio", executor=None,
           progress=None, on_warning=None) -> Table:
     """Solve every combination of the `axes` ((key, values) pairs) over `base`; a Table with a
-    row per combination in the grid's order: the varied keys, `status`, `reason`, ROW_METRICS.
+    row per combination in the grid's order: the varied keys, `status`, `reason`, `warnings`
+    (what the combination warned, joined by " | "), ROW_METRICS.
     `executor` (None: in this process) runs the batches; `progress(done, total)` as they finish;
     `on_warning(point, message)` for each warning a combination raised."""
     if not axes:
@@ -136,10 +137,11 @@ def sweep(base: Config, axes: list[tuple[str, list[float]]], solver: str = "pino
     points = [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in axes))]
     batches = [(base, points[i:i + BATCH], solver) for i in range(0, len(points), BATCH)]
     outputs = (executor.map if executor is not None else map)(_run_batch, batches)
-    rows, done = [], 0
+    rows, warned, done = [], [], 0
     for batch in outputs:
         for point, row, reason, caught in batch:
             rows.append((point, row, reason))
+            warned.append(" | ".join(caught))
             for message in caught:
                 if on_warning:
                     on_warning(point, message)
@@ -149,9 +151,10 @@ def sweep(base: Config, axes: list[tuple[str, list[float]]], solver: str = "pino
     columns = {k: np.array([p[k] for p, _, _ in rows]) for k in keys}
     columns["status"] = np.array(["ok" if row else "skipped" for _, row, _ in rows], dtype=object)
     columns["reason"] = np.array([_short(reason) for _, _, reason in rows], dtype=object)
+    columns["warnings"] = np.array(warned, dtype=object)
     for name in ROW_METRICS:
         columns[name] = np.array([row[name] if row else np.nan for _, row, _ in rows])
-    return Table(columns)
+    return Table(columns, precision=6)
 
 
 def _short(reason: str) -> str:

@@ -38,12 +38,15 @@ class Table:
 
     kind = "Table"
 
-    def __init__(self, columns: dict, units: dict | None = None):
+    def __init__(self, columns: dict, units: dict | None = None, precision: int | None = None):
+        """`precision`: significant digits of a summary table's numbers in files (None: the
+        shortest text that reads back to the same double, for result tables)."""
         lengths = {len(v) for v in columns.values()}
         if len(lengths) > 1:
             raise ValueError(f"columns of unequal length: {sorted(lengths)}")
         self.columns = {name: np.asarray(values) for name, values in columns.items()}
         self.units = {name: (units or {}).get(name, unit_of(name)) for name in self.columns}
+        self.precision = precision
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -79,7 +82,7 @@ class Table:
     def to_csv(self, path: str | Path, progress=None) -> None:
         """Write the table (header + one row each); atomic: all or nothing. Numbers are the
         shortest text that reads back to the same double. `progress(done, total)` as rows go."""
-        write_csv_atomic(path, self.names, list(self.columns.values()), progress)
+        write_csv_atomic(path, self.names, list(self.columns.values()), progress, self.precision)
 
     def to_dataframe(self):
         """The table as a pandas DataFrame (pandas: the optional extra `pedaling[pandas]`);

@@ -14,17 +14,29 @@ from .errors import PedalingError
 CSV_BLOCK_ROWS = 2000  # rows formatted by one % operation
 
 
-def write_csv_atomic(path: str | Path, header: list[str], data, progress=None) -> None:
+def snap_zeros(values: np.ndarray) -> np.ndarray:
+    """Float noise of a computed zero (−2.8e-14 in a column of tens) made an exact 0."""
+    values = np.asarray(values, dtype=float)
+    finite = values[np.isfinite(values)]
+    scale = max(1.0, float(np.abs(finite).max())) if finite.size else 1.0
+    return np.where(np.abs(values) < 1e-12 * scale, 0.0, values)
+
+
+def write_csv_atomic(path: str | Path, header: list[str], data, progress=None, digits: int | None = None) -> None:
     """Write `data` as CSV, atomically (see `write_atomic`): an (N, len(header)) array, or one
     (N,) column per header name (written block by block, never stacked whole). Each number is
-    the shortest text that reads back to the same double (0.6, not 0.59999999999999998).
+    the shortest text that reads back to the same double (0.6, not 0.59999999999999998), or,
+    with `digits` (summary tables), rounded to that many significant digits with exact zeros.
     `progress(done, total)` is called after each block of rows."""
     columns = list(np.asarray(data, dtype=float).T) if isinstance(data, np.ndarray) else list(data)
     if len(columns) != len(header):
         raise ValueError(f"{len(header)} names for {len(columns)} columns")
     n = len(columns[0]) if columns else 0
     text = [np.asarray(c).dtype.kind in "OUS" for c in columns]  # text columns are written as is
-    row = ",".join("%s" if t else "%r" for t in text) + "\n"
+    if digits is not None:
+        columns = [c if is_text else snap_zeros(c) for c, is_text in zip(columns, text)]
+    number = f"%.{digits}g" if digits is not None else "%r"
+    row = ",".join("%s" if t else number for t in text) + "\n"
 
     def body(stream):
         stream.write(",".join(header) + "\n")

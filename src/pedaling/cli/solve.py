@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..errors import PedalingError
 from ..solving import solve, solve_trial
-from ..summary import format_metrics, format_segments, format_summary, inputs_line
+from ..summary import format_metrics, format_per_cycle, format_segments, format_summary, inputs_line
 from .options import check_out, config_from_args
 from .output import progress_bar, write
 
@@ -23,6 +23,7 @@ def add(sub, parents) -> None:
     p.add_argument("--out", metavar="CSV", help="write the result table here (one row per frame, or"
                    " per sample for a trial; .xlsx for Excel)")
     p.add_argument("--cycles-out", metavar="CSV", help="with --trial: mean and SD per crank angle")
+    p.add_argument("--per-cycle-out", metavar="CSV", help="with --trial: one row of metrics per revolution")
     p.add_argument("--verbose", action="store_true", help="also print the segment parameters used")
     p.set_defaults(run=run)
 
@@ -30,11 +31,13 @@ def add(sub, parents) -> None:
 def run(args) -> int:
     check_out(args.out)
     check_out(args.cycles_out)
+    check_out(args.per_cycle_out)
     config = config_from_args(args)
     if args.trial:
         return _trial(args, config)
-    if args.cycles_out:
-        raise PedalingError("--cycles-out goes with --trial")
+    for flag in ("cycles_out", "per_cycle_out"):
+        if getattr(args, flag):
+            raise PedalingError(f"--{flag.replace('_', '-')} goes with --trial")
     result = solve(config, args.solver, forces=args.forces)
     print(inputs_line(config, args.solver, len(result), forces=args.forces))
     if args.verbose:
@@ -61,6 +64,8 @@ def _trial(args, config) -> int:
     mean = cycles.mean_result()
     print(format_summary(mean))
     print(format_metrics(mean))
+    print(format_per_cycle(trial.per_cycle))
     write(samples, args.out, f"{len(samples)} rows, one per sample")
     write(cycles, args.cycles_out, f"mean and SD over {cycles.count} cycles per crank angle")
+    write(trial.per_cycle, args.per_cycle_out, f"{len(trial.per_cycle)} rows, one per revolution")
     return 0

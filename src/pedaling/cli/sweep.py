@@ -9,6 +9,7 @@ from .options import Once, check_out, config_from_args
 from .output import progress_bar, write
 from .tabulate import format_table
 
+SHOWN_WARNINGS = 3
 TERMINAL_COLUMNS = ("min_knee_flexion_R_deg", "peak_extensor_hip_R", "peak_extensor_knee_R",
                     "peak_flexor_knee_R", "moment_cost", "mean_crank_power")
 HELP = "solve every combination of some config values"
@@ -39,10 +40,11 @@ def run(args) -> int:
     warned: list[str] = []
     workers = args.workers or os.cpu_count() or 1
 
-    def on_warning(point, message):
+    def on_warning(point, message):  # the first few in full, the rest counted
         where = ", ".join(f"{k}={v:g}" for k, v in point.items())
         warned.append(where)
-        print(f"warning: [{where}] {message}", file=sys.stderr)
+        if len(warned) <= SHOWN_WARNINGS:
+            print(f"warning: [{where}] {message}", file=sys.stderr)
 
     with progress_bar("sweep") as bar:
         if workers == 1:
@@ -59,6 +61,7 @@ def run(args) -> int:
         keys = [k for k, _ in axes]
         print(format_table(table, [*keys, "status", *TERMINAL_COLUMNS]))
         print("(every column, and the reasons of skipped rows: --out sweep.csv)")
+    more = f" ({len(warned) - SHOWN_WARNINGS} more warnings not shown)" if len(warned) > SHOWN_WARNINGS else ""
     print(f"{ok} of {len(table)} combination(s) solved, {len(table) - ok} skipped (see status, reason)"
-          f"{at_power}; {len(set(warned))} with warnings")
+          f"{at_power}; {len(set(warned))} with warnings (see warnings){more}")
     return 0 if ok else 2
