@@ -59,3 +59,11 @@ def _toml(raw, prefix=""):
         name = f"{prefix}{key}"
         text += f"\n[{name}]\n" + _toml(value, prefix=f"{name}.")
     return text
+
+
+def test_export_opensim_run_reports_opensims_largest_difference_to_ours(tmp_path, capsys):
+    assert main(["export-opensim", "--out", str(tmp_path / "osim"), "--run"]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert line.startswith("OpenSim Inverse Dynamics against ours, largest |difference| [N·m]: crank ")
+    values = [float(part.split()[1]) for part in line.split(": ", 1)[1].split(", ")]
+    assert len(values) == 7 and max(values) < 1e-5  # measured: 4.2e-7 (the hips)

@@ -69,3 +69,28 @@ def test_a_semicolon_or_tab_table_names_its_delimiter(tmp_path, delimiter, word)
     path.write_text(f"a{delimiter}b\n1,5{delimiter}2,5\n")
     with pytest.raises(InputDataError, match=f"separated by {word}; save the table as comma-separated"):
         read_numeric_csv(path, required=("a", "b"))
+
+
+def test_a_result_goes_to_pandas_and_excel_with_its_units(tmp_path, capsys):
+    pd = pytest.importorskip("pandas")
+    pytest.importorskip("openpyxl")
+    import pedaling
+    from pedaling.cli import main
+
+    result = pedaling.solve(None, "reference")
+    frame = result.to_dataframe()
+    assert list(frame.columns) == result.names and len(frame) == 361
+    assert frame.attrs["units"]["M_knee_R"] == "N·m" and frame.attrs["units"]["knee_flexion_R_deg"] == "deg"
+    np.testing.assert_array_equal(frame["M_knee_R"].to_numpy(), result["M_knee_R"])
+    out = tmp_path / "r.xlsx"
+    assert main(["solve", "--solver", "reference", "--out", str(out)]) == 0
+    back = pd.read_excel(out)
+    assert list(back.columns) == result.names and len(back) == 361
+    np.testing.assert_allclose(back["M_knee_R"].to_numpy(), result["M_knee_R"], rtol=0, atol=1e-12)
+
+
+def test_summary_tables_are_written_at_6_digits_with_exact_zeros(tmp_path):
+    table = Table({"metric": np.array(["a", "b"], dtype=object), "x": np.array([-2.842170943e-14, 1 / 3])},
+                  precision=6)
+    table.to_csv(tmp_path / "m.csv")
+    assert (tmp_path / "m.csv").read_text().splitlines()[1:] == ["a,0", "b,0.333333"]

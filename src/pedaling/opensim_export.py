@@ -160,3 +160,52 @@ def export_opensim(config: Config, result: Result, out: str | Path, periodic: bo
                       '<output_gen_force_file>inverse_dynamics.sto</output_gen_force_file>'
                       '</InverseDynamicsTool></OpenSimDocument>\n')
     return [out / f for f in FILES]
+
+
+def run_inverse_dynamics(folder: str | Path) -> dict[str, np.ndarray]:
+    """Run OpenSim's Inverse Dynamics tool (through its Python bindings) on an export in
+    `folder`: its time [s] and the generalized force of each joint [N·m], by joint name."""
+    import contextlib
+    import os
+
+    try:
+        import opensim
+    except ImportError:
+        raise PedalingError("--run needs OpenSim's Python bindings: uv sync --group opensim"
+                            " (or conda install -c opensim-org opensim)") from None
+    folder = Path(folder)
+
+    @contextlib.contextmanager
+    def inside(path):
+        previous = Path.cwd()
+        os.chdir(path)  # the setup's model_file is resolved from the working directory
+        try:
+            yield
+        finally:
+            os.chdir(previous)
+
+    with inside(folder):
+        opensim.IO.SetScientific(True)
+        opensim.IO.SetPrecision(16)
+        opensim.InverseDynamicsTool(FILES[4]).run()
+        table = opensim.TimeSeriesTable("inverse_dynamics.sto")
+    out = {"time_s": np.array(table.getIndependentColumn())}
+    for joint in JOINTS:
+        out[joint] = table.getDependentColumn(f"{joint}_moment").to_numpy()
+    return out
+
+
+def largest_differences(result: Result, opensim_moments: dict) -> dict[str, float]:
+    """The largest |OpenSim − ours| [N·m] per joint, at the times both have (OpenSim's rows are
+    the export's frames, inside its time range)."""
+    ours_t = result["time_s"]
+    periodic = ours_t[-1] > 0 and abs(result["crank_angle_deg"][-1] - 360.0) < 1e-9 and len(ours_t) <= 100_000
+    t = opensim_moments["time_s"]
+    if periodic:  # the cycle padded: map each row back to its grid frame
+        step = (ours_t[-1] - ours_t[0]) / (len(ours_t) - 1)
+        frame = np.rint((t - ours_t[0]) / step).astype(int)
+        keep = (frame >= 0) & (frame < len(ours_t))
+    else:
+        frame = np.searchsorted(ours_t, t - 1e-9)
+        keep = (frame < len(ours_t)) & (np.abs(ours_t[np.minimum(frame, len(ours_t) - 1)] - t) < 1e-6)
+    return {j: float(np.abs(opensim_moments[j][keep] - result[f"M_{j}"][frame[keep]]).max()) for j in JOINTS}

@@ -24,6 +24,8 @@ def add(sub, parents) -> None:
                        parents=[parents["config"], parents["cycle"], parents["solver"], parents["trial"]],
                        formatter_class=parents["formatter"])
     p.add_argument("--out", required=True, metavar="DIR", action=Once, help="folder for the files")
+    p.add_argument("--run", action="store_true", dest="run_opensim", help="then run OpenSim's Inverse Dynamics on them (its Python"
+                   " bindings, the opensim group) and print the largest difference to our moments")
     p.set_defaults(run=run_osim)
 
 
@@ -53,5 +55,13 @@ def run_osim(args) -> int:
         result, periodic = load_source(config, None, args.solver, args.forces).result, True
     for path in export_opensim(config, result, args.out, periodic=periodic):
         print(f"wrote {path}")
-    print(f"run OpenSim's Inverse Dynamics in {args.out}: opensim-cmd run-tool inverse_dynamics_setup.xml")
+    if not args.run_opensim:
+        print(f"to run OpenSim's Inverse Dynamics on them: pedaling export-opensim ... --run, or in {args.out}:"
+              " opensim-cmd run-tool inverse_dynamics_setup.xml (OpenSim's own command-line tool)")
+        return 0
+    from ..opensim_export import largest_differences, run_inverse_dynamics
+
+    diffs = largest_differences(result, run_inverse_dynamics(args.out))
+    print("OpenSim Inverse Dynamics against ours, largest |difference| [N·m]: "
+          + ", ".join(f"{j} {d:.2e}" for j, d in diffs.items()))
     return 0
