@@ -88,8 +88,7 @@ def to_global(fn_ft: np.ndarray, q: np.ndarray, offsets: dict, frame: str) -> np
     return out
 
 
-def pedal_forces_from_csv(path: str | Path, motion: Motion, offsets: dict | None = None,
-                          frame: str = "pedal") -> np.ndarray:
+def pedal_forces_from_csv(path: str | Path, motion: Motion, offsets: dict, frame: str) -> np.ndarray:
     """Forces of a periodic CSV profile resampled onto the motion's crank angles, (N, 4) [N];
     Fn, Ft columns are turned by each side's frame angle (`offsets`: {side: pedal_offset_deg})."""
     from scipy.interpolate import CubicSpline  # here, not at import: it takes 0.8 s to load
@@ -109,7 +108,7 @@ def pedal_forces_from_csv(path: str | Path, motion: Motion, offsets: dict | None
     on_grid = spline(np.mod(motion.crank_angle_deg - angles[0], 360.0) + angles[0])
     if kind == "global":
         return on_grid
-    return to_global(on_grid, motion.q, offsets or {"R": 0.0, "L": 0.0}, frame)
+    return to_global(on_grid, motion.q, offsets, frame)
 
 
 def _one_period(path: Path, angles: np.ndarray, values: np.ndarray):

@@ -16,13 +16,13 @@ import numpy as np
 from . import plausibility
 from .config import Config, load_config
 from .cycles import CycleTable, Revolutions, cycle_columns, cycle_table
-from .per_cycle import per_cycle_table
-from .table import Table
 from .derived import pedal_offsets, with_derived
 from .errors import PedalingError
 from .forces import default_forces_cadence_rpm, default_pedal_forces, pedal_forces_from_csv
 from .motion import Motion, constant_cadence
+from .per_cycle import per_cycle_table
 from .result import Result
+from .table import Table
 from .topology import CRANK_SIGN, SIDES
 
 CHUNK_FRAMES = 5_000  # frames solved at once: bounds the working memory and keeps the

@@ -1,0 +1,99 @@
+"""Force profiles from CSV: resampled by a periodic spline onto the grid wherever the samples
+start, the cycle's boundaries checked, each mistake named with the file, row and values."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pedaling.errors import InputDataError
+from pedaling.forces import pedal_forces_from_csv
+from pedaling.motion import constant_cadence
+
+HEADER = "crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L"
+OFFSETS = {"R": 0.0, "L": 0.0}
+
+
+def profile(theta_deg):
+    """Two harmonics per column, periodic over 360° [N]."""
+    t = np.radians(theta_deg)[:, None]
+    k = np.arange(4)[None, :]
+    return 30 * np.sin(t + k) + 10 * np.cos(2 * t - k) - 50 * k
+
+
+def _write(path, angles, values):
+    np.savetxt(path, np.column_stack((angles, values)), delimiter=",", header=HEADER, comments="", fmt="%.15g")
+    return path
+
+
+@pytest.mark.parametrize("start", [0.0, 3.5, 7.0])
+def test_a_profile_starting_anywhere_in_the_cycle_is_resampled_periodically(default_config, tmp_path, start):
+    """Samples every 7.5° from `start`: at the grid's 1° angles the periodic cubic spline stays
+    within 0.02 N of the function (measured 5e-3 N; a non-periodic end condition, a shifted or
+    stretched angle leaves it by newtons)."""
+    angles = start + np.arange(0.0, 360.0, 7.5)
+    path = _write(tmp_path / "f.csv", angles, profile(angles))
+    motion = constant_cadence(default_config)
+    got = pedal_forces_from_csv(path, motion, OFFSETS, "pedal")
+    np.testing.assert_allclose(got, profile(motion.crank_angle_deg), rtol=0, atol=0.02)
+
+
+@pytest.mark.parametrize("angles,message", [
+    (np.arange(-10.0, 350.0, 10.0), "crank_angle_deg runs -10 to 340; expected one cycle in 0..360"),
+    (np.arange(10.0, 371.0, 10.0), "crank_angle_deg runs 10 to 370; expected one cycle in 0..360"),
+    (np.arange(0.0, 100.0, 10.0), "do not cover the cycle (largest gap 270°"),
+    (np.array([0.0, 90.0, 180.0]), "do not cover the cycle (largest gap 180°"),
+])
+def test_a_profile_outside_or_short_of_one_cycle_is_refused(default_config, tmp_path, angles, message):
+    path = _write(tmp_path / "f.csv", angles, profile(angles))
+    with pytest.raises(InputDataError) as info:
+        pedal_forces_from_csv(path, constant_cadence(default_config), OFFSETS, "pedal")
+    assert str(info.value).startswith(f"{path}: ") and message in str(info.value)
+
+
+def test_thirty_degree_gaps_are_allowed_and_four_samples_are_the_least(default_config, tmp_path):
+    motion = constant_cadence(default_config)
+    angles = np.arange(0.0, 360.0, 30.0)
+    pedal_forces_from_csv(_write(tmp_path / "a.csv", angles, profile(angles)), motion, OFFSETS, "pedal")
+    with pytest.raises(InputDataError, match="largest gap 31°"):
+        angles = np.array([0.0, 31.0, 62.0, 93.0, 124.0, 155.0, 186.0, 217.0, 248.0, 279.0, 310.0, 341.0])
+        pedal_forces_from_csv(_write(tmp_path / "b.csv", angles, profile(angles)), motion, OFFSETS, "pedal")
+
+
+@pytest.mark.parametrize("last,ok", [(lambda v: v * (1 + 5e-7), True), (lambda v: v + 0.5, False),
+                                     (lambda v: v * (1 + 1e-3), False)])
+def test_the_closing_360_row_must_repeat_the_first_to_a_millionth(default_config, tmp_path, last, ok):
+    angles = np.arange(0.0, 361.0, 10.0)
+    values = profile(angles)
+    values[-1] = last(values[0])
+    path = _write(tmp_path / "f.csv", angles, values)
+    motion = constant_cadence(default_config)
+    if ok:
+        pedal_forces_from_csv(path, motion, OFFSETS, "pedal")
+    else:
+        with pytest.raises(InputDataError, match=r"the last row \(crank angle 360°\) must repeat the first one \(0°\)"):
+            pedal_forces_from_csv(path, motion, OFFSETS, "pedal")
+
+
+def test_a_repeated_or_falling_angle_names_its_row_and_values(default_config, tmp_path):
+    angles = np.arange(0.0, 360.0, 10.0)
+    angles[5] = angles[4]
+    path = _write(tmp_path / "f.csv", angles, profile(angles))
+    with pytest.raises(InputDataError, match=r"row 7: crank_angle_deg repeats \(40° after 40°\)"):
+        pedal_forces_from_csv(path, constant_cadence(default_config), OFFSETS, "pedal")
+
+
+def test_the_platform_offset_turns_each_side_by_its_own_angle(default_config, tmp_path):
+    """Fn alone (Ft = 0) turned by q − offset: (Fn cos φp, −Fn sin φp), the right side with its
+    offset, the left with its own."""
+    angles = np.arange(0.0, 360.0, 5.0)
+    fn = np.column_stack([np.full(angles.size, 100.0), np.zeros(angles.size)] * 2)
+    path = tmp_path / "fn.csv"
+    np.savetxt(path, np.column_stack((angles, fn)), delimiter=",", header="crank_angle_deg,Fn_R,Ft_R,Fn_L,Ft_L",
+               comments="")
+    motion = constant_cadence(default_config)
+    got = pedal_forces_from_csv(path, motion, {"R": 20.0, "L": 35.0}, "pedal")
+    for k, (side, col) in enumerate((("R", 1), ("L", 2))):
+        phi = motion.q[:, col] - math.radians(20.0 if side == "R" else 35.0)
+        np.testing.assert_allclose(got[:, 2 * k], 100 * np.cos(phi), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(got[:, 2 * k + 1], -100 * np.sin(phi), rtol=0, atol=1e-9)
