@@ -301,6 +301,7 @@ hip_setback   = {PAPER_SETBACK:.2f}    # m, D2
 pedal_offset_deg = {r['pedal_offset_deg']:.3f}  # deg, the ankle-spindle line below the sole
 
 [rider]
+mass = {PAPER_MASS}              # kg, de Leva's mean male (for per-kg figures; segments are given above)
 pelvis_tilt_deg = 0.0
 
 [motion]

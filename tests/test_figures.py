@@ -87,3 +87,44 @@ def test_compare_trials_of_two_visits_names_riders_warns_on_cadence_and_reports_
     peak = [float(v) for v in rows["peak_extensor_knee_R_Nm"]]
     assert peak[1] > 0 and peak[5] == pytest.approx(100 * (peak[2] - peak[0]) / abs(peak[0]), rel=1e-3)
     assert "peak_extensor_knee_R_Nm" in captured.out and "after change %" in captured.out
+
+
+def test_pdf_fonts_are_truetype_or_type1_and_pngs_are_300_dpi(tmp_path):
+    pypdf = pytest.importorskip("pypdf")
+    from PIL import Image
+
+    assert main(["plot", "--solver", "reference", "--format", "pdf,png", "--figures", "joint_angles,pedal_clock",
+                 "--out", str(tmp_path)]) == 0
+    for name in ("joint_angles", "pedal_clock"):
+        fonts = set()
+        for page in pypdf.PdfReader(tmp_path / f"{name}.pdf").pages:
+            for font in page["/Resources"]["/Font"].values():
+                fonts.add(str(font.get_object()["/Subtype"]))
+        assert fonts and fonts <= {"/TrueType", "/Type1", "/Type0"}, fonts  # no /Type3
+        dpi = Image.open(tmp_path / f"{name}.png").info["dpi"]
+        assert dpi == pytest.approx((300, 300), abs=0.01)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["joint_angles.pdf", "joint_angles.png",
+                                                          "pedal_clock.pdf", "pedal_clock.png"]
+
+
+def test_compare_trials_with_three_conditions_draws_all_three_labelled(tmp_path):
+    configs = []
+    for k, hip in enumerate((0.675, 0.685, 0.695)):
+        configs.append(tmp_path / f"saddle{k}.toml")
+        configs[-1].write_text(f"[bike]\nhip_height = {hip}\n")
+    out = tmp_path / "cmp"
+    assert main(["compare-trials", *map(str, configs), "--labels", "low", "mid", "high", "--solver", "reference",
+                 "--format", "svg", "--per-kg", "--out", str(out)]) == 0
+    for name in ("anatomical_moments_R", "joint_angles", "pedal_clock", "joint_powers"):
+        svg = (out / f"{name}.svg").read_text()
+        for label in ("low", "mid", "high"):
+            assert f">{label}" in svg or f" {label}" in svg, (name, label)
+    assert "N·m/kg" in (out / "anatomical_moments_R.svg").read_text()
+    assert "high: joint powers stacked" in (out / "joint_powers.svg").read_text()
+
+
+@pytest.mark.parametrize("argv,message", [(["--format", "png,tiff"], "--format png,tiff: expected a comma list"),
+                                          (["--figures", "knee_things"], "unknown figure 'knee_things'")])
+def test_bad_figure_options_are_one_line_errors(tmp_path, capsys, argv, message):
+    assert main(["plot", "--out", str(tmp_path / "f"), *argv]) == 2
+    assert message in capsys.readouterr().err

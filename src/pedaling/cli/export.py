@@ -50,7 +50,10 @@ def run_osim(args) -> int:
     check_out_folder(args.out)
     config = config_from_args(args)
     if args.trial:
-        result, periodic = solve_trial(config, args.trial, args.solver).samples, False
+        from .output import progress_bar
+
+        with progress_bar("solving") as bar:
+            result, periodic = solve_trial(config, args.trial, args.solver, progress=bar).samples, False
     else:
         result, periodic = load_source(config, None, args.solver, args.forces).result, True
     for path in export_opensim(config, result, args.out, periodic=periodic):

@@ -8,6 +8,7 @@ from ..config import load_config
 from ..errors import PedalingError
 from ..sources import load_source
 from .options import Once, check_out_folder, config_from_args
+from .output import progress_bar
 
 PLOT_HELP = "the figures of a cycle (PNG and PDF)"
 COMPARE_HELP = "two or more conditions overlaid, and their metrics side by side"
@@ -19,14 +20,55 @@ COMPARE_EXAMPLE = """examples:
   pedaling compare-trials before.csv after.csv --config before.toml --config after.toml --labels before after --out cmp/"""
 
 
+def figure_parent():
+    import argparse
+
+    from ..viz.figures import FIGURE_NAMES
+
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--format", default="png,pdf", action=Once, metavar="LIST",
+                   help="file formats, a comma list of png, pdf, svg (PDFs embed TrueType fonts)")
+    p.add_argument("--dpi", type=int, default=300, action=Once, help="resolution of PNGs [dots per inch]")
+    p.add_argument("--figures", default=None, action=Once, metavar="LIST",
+                   help=f"only these figures, a comma list of {', '.join(FIGURE_NAMES)} (default: all)")
+    p.add_argument("--per-kg", action="store_true",
+                   help="moments in N·m/kg and powers in W/kg, by the body mass of [rider] mass")
+    return p
+
+
+def figure_options(args, config):
+    """The figure Options of the command line, checked (one-line errors)."""
+    from ..viz.figures import FIGURE_NAMES, FORMATS, Options
+
+    formats = tuple(f.strip().lower() for f in args.format.split(",") if f.strip())
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise PedalingError(f"--format {args.format}: expected a comma list of {', '.join(FORMATS)}")
+    names = tuple(n.strip() for n in args.figures.split(",")) if args.figures else None
+    unknown = [n for n in names or () if n not in FIGURE_NAMES]
+    if unknown:
+        raise PedalingError(f"--figures: unknown figure '{unknown[0]}' (expected {', '.join(FIGURE_NAMES)})")
+    if not 30 <= args.dpi <= 2400:
+        raise PedalingError(f"--dpi {args.dpi}: expected 30 to 2400")
+    mass = None
+    if args.per_kg:
+        mass = config.rider.mass
+        if mass is None:
+            raise PedalingError("--per-kg needs the body mass: [rider] mass in the config (or --set rider.mass=KG)")
+        print(f"per kg of {mass:g} kg body mass ([rider] mass, {config.layers.reader().where('rider', 'mass')})")
+    return Options(formats=formats, dpi=args.dpi, names=names, body_mass=mass)
+
+
 def add(sub, parents) -> None:
+    figure = figure_parent()
     p = sub.add_parser("plot", help=PLOT_HELP, description=f"{PLOT_HELP}.", epilog=PLOT_EXAMPLE,
-                       parents=[parents["config"], parents["cycle"], parents["solver"], parents["trial"]],
+                       parents=[parents["config"], parents["cycle"], parents["solver"], parents["trial"], figure],
                        formatter_class=parents["formatter"])
     p.add_argument("--out", required=True, metavar="DIR", action=Once, help="folder for the figures")
+    p.add_argument("--label", default=None, action=Once, help="the condition's name in legends (default: the file's)")
     p.set_defaults(run=run_plot)
     p = sub.add_parser("compare-trials", help=COMPARE_HELP, description=f"{COMPARE_HELP}.",
-                       epilog=COMPARE_EXAMPLE, parents=[parents["solver"]], formatter_class=parents["formatter"])
+                       epilog=COMPARE_EXAMPLE, parents=[parents["solver"], figure], formatter_class=parents["formatter"])
     p.add_argument("conditions", nargs="+", type=Path, metavar="CONDITION",
                    help="a config TOML (its periodic solution, or the trial its [trial] file names) or a trial CSV")
     p.add_argument("--config", action="append", type=Path, default=[], metavar="TOML",
@@ -43,29 +85,35 @@ def run_plot(args) -> int:
 
     check_out_folder(args.out)
     config = config_from_args(args)
-    source = load_source(config, args.trial, args.solver, args.forces)
-    paths = all_figures([Series(source.label, source.result, source.sd)], config.bike.crank_length, args.out)
+    options = figure_options(args, config)
+    with progress_bar("solving") as bar:
+        source = load_source(config, args.trial, args.solver, args.forces, label=args.label, progress=bar)
+    with progress_bar("drawing") as bar:
+        paths = all_figures([Series(source.label, source.result, source.sd, source.cycles)], config.bike.crank_length,
+                            args.out, options, progress=bar)
     print(f"wrote {len(paths)} files to {args.out}: " + ", ".join(sorted({p.stem for p in paths})))
     return 0
 
 
-def conditions(args) -> list:
+def conditions(args, minimum: int = 2) -> list:
     """Each condition's Source, with its own config where one is given per condition."""
+
     n = len(args.conditions)
     if len(args.config) not in (0, 1, n):
         raise PedalingError(f"--config given {len(args.config)} times for {n} conditions: give it once for"
                             " all, or once per condition")
     if args.labels and len(args.labels) != n:
         raise PedalingError(f"--labels gives {len(args.labels)} labels for {n} conditions")
-    if n < 2:
+    if n < minimum:
         raise PedalingError("compare-trials needs two or more conditions")
     out = []
     for k, item in enumerate(args.conditions):
-        is_trial = item.suffix.lower() == ".csv"
-        config_path = args.config[k if len(args.config) == n else 0] if args.config else None
-        config = load_config(config_path if is_trial else item, args.sets)
-        label = args.labels[k] if args.labels else item.stem
-        out.append(load_source(config, item if is_trial else None, args.solver, label=label))
+        is_trial = item is not None and item.suffix.lower() == ".csv"
+        config_path = Path(args.config[k if len(args.config) == n else 0]) if args.config else None
+        config = load_config(config_path if is_trial or item is None else item, args.sets)
+        label = args.labels[k] if args.labels else (item or config_path or Path("default")).stem
+        with progress_bar(f"solving {label}") as bar:
+            out.append(load_source(config, item if is_trial else None, args.solver, label=label, progress=bar))
     return out
 
 
@@ -82,8 +130,10 @@ def run_compare(args) -> int:
         for s, label in zip(sources, labels):
             s.label = label
     Path(args.out).mkdir(parents=True, exist_ok=True)
-    paths = all_figures([Series(s.label, s.result, s.sd) for s in sources], sources[0].config.bike.crank_length,
-                        args.out)
+    options = figure_options(args, sources[0].config)
+    with progress_bar("drawing") as bar:
+        paths = all_figures([Series(s.label, s.result, s.sd, s.cycles) for s in sources],
+                            sources[0].config.bike.crank_length, args.out, options, progress=bar)
     table = compare(sources)
     for s in sources:
         print(f"{s.label}: {s.config.describe()}" + (f", trial {s.trial} ({s.cycles} cycles)" if s.trial else ""))

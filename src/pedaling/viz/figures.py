@@ -1,39 +1,66 @@
-"""Figures of a solved cycle (matplotlib, PNG and PDF): the paper's kinematics and net joint
-torques, anatomical moments shaded extensor/flexor, joint powers stacked up to the crank power,
-the pedal-force clock, and overlays of several results (before/after) with mean ± SD bands."""
+"""Figures of solved cycles for papers and reports (matplotlib, no pyplot): the paper's segment
+kinematics and net joint torques, the anatomical joint angles in degrees, the anatomical moments
+shaded extensor/flexor, the joint powers stacked up to the crank power (one panel per
+condition), and the pedal-force clock (one panel per side), for any number of conditions.
+
+Colours are Okabe and Ito's colour-blind-safe palette; a trial's SD band is in the legend with
+its number of cycles; PDFs and PostScript embed TrueType (Type 42) fonts and SVGs keep text as
+text; PNGs are written at 300 dpi unless asked otherwise.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure  # no pyplot: no backend switched, none needed
+from matplotlib import rc_context
+from matplotlib.figure import Figure
 
 from pedaling.result import Result
-from pedaling.topology import ANATOMICAL as _ANATOMICAL
-from pedaling.topology import LEG_JOINTS as JOINTS
-from pedaling.topology import SIDE_WORDS, SIDES, segment_angle
+from pedaling.topology import ANATOMICAL, JOINT_ANGLE_NAMES, LEG_JOINTS, SIDE_WORDS, SIDES, segment_angle
 
+# Okabe, M., Ito, K. (2008), Color universal design: distinct for every common colour vision.
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442")
+EXTENSOR, FLEXOR = "#009E73", "#CC79A7"  # shading of the anatomical moments: light, under the lines
 SEGMENTS = {s: tuple((segment_angle(s, name), name) for name in ("foot", "shank", "thigh")) for s in SIDES}
-ANATOMICAL = tuple((name, name.replace("_", " ")) for name in _ANATOMICAL)
-COLOURS = ("#d95319", "#0072bd", "#77ac30", "#7e2f8e")
-EXTENSOR, FLEXOR = "#2ca02c", "#9467bd"
-SIDE_COLOURS = {"R": ("#d95319", "#7f2704"), "L": ("#0072bd", "#08306b")}  # as in the scene
+FIGURE_NAMES = ("kinematics_R", "kinematics_L", "joint_angles", "anatomical_moments_R", "anatomical_moments_L",
+                "joint_torques", "joint_powers", "pedal_clock")
+FORMATS = ("png", "pdf", "svg")
+SAVE_RC = {"pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none"}
 
 
 class Series:
-    """One result to draw: its label, the mean columns and (for trials) the SD columns."""
+    """One condition to draw: its label, the mean columns, and for a trial the SD columns and
+    the number of cycles they come from."""
 
-    def __init__(self, label: str, result: Result, sd: dict | None = None):
-        self.label, self.result, self.sd = label, result, sd or {}
+    def __init__(self, label: str, result: Result, sd: dict | None = None, cycles: int | None = None):
+        self.label, self.result, self.sd, self.cycles = label, result, sd or {}, cycles
 
     def band(self, ax, name, colour, scale=1.0, **kw):
         x, y = self.result["crank_angle_deg"], scale * self.result[name]
-        line = ax.plot(x, y, color=colour, label=kw.pop("label", self.label), **kw)
-        if name in self.sd:
+        label = kw.pop("label", self.label)
+        line = ax.plot(x, y, color=colour, label=label, **kw)
+        if name in self.sd and np.any(self.sd[name]):
             s = scale * self.sd[name]
-            ax.fill_between(x, y - s, y + s, color=colour, alpha=0.2, linewidth=0)
+            n = f", n = {self.cycles} cycles" if self.cycles else ""
+            ax.fill_between(x, y - s, y + s, color=colour, alpha=0.25, linewidth=0, label=f"{label} ± SD{n}")
         return line
+
+
+@dataclass
+class Options:
+    """`formats` to write, `dpi` of PNGs, `names` of the figures to draw (None: all),
+    `body_mass` [kg] to draw moments in N·m/kg and powers in W/kg (None: absolute)."""
+
+    formats: tuple = ("png", "pdf")
+    dpi: int = 300
+    names: tuple | None = None
+    body_mass: float | None = None
+
+    def scale(self, kind: str) -> tuple[float, str]:
+        """(factor, unit) for moments ("N·m") or powers ("W")."""
+        return (1.0, kind) if self.body_mass is None else (1.0 / self.body_mass, f"{kind}/kg")
 
 
 def _subplots(*args, figsize, **kw):
@@ -42,137 +69,177 @@ def _subplots(*args, figsize, **kw):
 
 
 def crank_axis(ax, ylabel: str) -> None:
-    """Crank angle 0-360° with top and bottom dead centre marked; the unit on the y label."""
+    """Crank angle 0-360° with top and bottom dead centre marked inside the axes (so they never
+    meet a title); the unit on the y label."""
     ax.set_xlim(0, 360)
     ax.set_xticks(range(0, 361, 45))
     for angle, name in ((0, "TDC"), (180, "BDC"), (360, "TDC")):
         ax.axvline(angle, color="0.6", linewidth=0.8, linestyle=":")
-        ax.text(angle, 1.0, name, transform=ax.get_xaxis_transform(), ha="center", va="bottom", fontsize=7, color="0.4")
+        ax.text(angle + (4 if angle < 360 else -4), 0.02, name, transform=ax.get_xaxis_transform(),
+                ha="left" if angle < 360 else "right", va="bottom", fontsize=7, color="0.4")
     ax.axhline(0, color="0.8", linewidth=0.6)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.25)
 
 
-def _finish(fig, axes, out: Path, name: str, xlabel: str = "crank angle [deg]") -> list[Path]:
+def _finish(fig, axes, options: Options, out: Path, name: str, xlabel: str = "crank angle [deg]") -> list[Path]:
     for ax in np.ravel(axes):
         if ax.get_subplotspec().is_last_row():
             ax.set_xlabel(xlabel)
     fig.tight_layout()
-    paths = [out / f"{name}.{ext}" for ext in ("png", "pdf")]
-    for path in paths:
-        fig.savefig(path, dpi=150)
+    paths = [out / f"{name}.{ext}" for ext in options.formats]
+    with rc_context(SAVE_RC):
+        for path in paths:
+            fig.savefig(path, dpi=options.dpi)
     return paths
 
 
-def kinematics_figure(series: list[Series], side: str, out: Path) -> list[Path]:
+def _style(k: int) -> str:
+    return ("-", "--", ":", "-.")[k % 4]
+
+
+def kinematics_figure(series, side, options, out) -> list[Path]:
     """Segment angles, rates and accelerations of one leg (the paper's figures 4 and 5)."""
     fig, axes = _subplots(3, 1, figsize=(7, 8), sharex=True)
-    for (name, segment), colour in zip(SEGMENTS[side], COLOURS):
-        for s, style in zip(series, ("-", "--", ":")):
+    for (name, segment), colour in zip(SEGMENTS[side], PALETTE):
+        for k, s in enumerate(series):
             label = f"{segment} ({name})" + (f", {s.label}" if len(series) > 1 else "")
-            for ax, prefix, scale in zip(axes, ("", "d", "dd"), (180 / np.pi,) * 3):
-                s.band(ax, prefix + name, colour, scale, linestyle=style, label=label)
+            for ax, prefix in zip(axes, ("", "d", "dd")):
+                s.band(ax, prefix + name, colour, 180 / np.pi, linestyle=_style(k), label=label)
     for ax, unit in zip(axes, ("angle [deg]", "angular velocity [deg/s]", "angular acceleration [deg/s²]")):
         crank_axis(ax, unit)
-    axes[0].set_title(f"{SIDE_WORDS[side].capitalize()} leg kinematics (absolute angles, clockwise from vertical)")
+    axes[0].set_title(f"{SIDE_WORDS[side].capitalize()} leg: absolute segment angles (clockwise from vertical)")
     axes[0].legend(fontsize=7, ncol=2)
-    return _finish(fig, axes, out, f"kinematics_{side}")
+    return _finish(fig, axes, options, out, f"kinematics_{side}")
 
 
-def torques_figure(series: list[Series], out: Path) -> list[Path]:
+def joint_angles_figure(series, options, out) -> list[Path]:
+    """Hip flexion, knee flexion and ankle dorsiflexion in degrees (CONVENTIONS), both legs."""
+    fig, axes = _subplots(3, 1, figsize=(7, 8), sharex=True)
+    for ax, joint in zip(axes, LEG_JOINTS):
+        name = JOINT_ANGLE_NAMES[joint]
+        for k, s in enumerate(series):
+            for side, style in (("R", "-"), ("L", "--")):
+                label = f"{s.label}, {SIDE_WORDS[side]}" if len(series) > 1 else SIDE_WORDS[side]
+                s.band(ax, f"{name}_{side}_deg", PALETTE[k % len(PALETTE)], linestyle=style, label=label)
+        crank_axis(ax, f"{name.replace('_', ' ')} [deg]")
+        ax.legend(fontsize=7, loc="upper right")
+    axes[0].set_title("Joint angles (anatomical: hip and knee flexion +, ankle dorsiflexion +)")
+    return _finish(fig, axes, options, out, "joint_angles")
+
+
+def torques_figure(series, options, out) -> list[Path]:
     """Net joint torques M (proximal on distal, counter-clockwise +) and the crank torque (fig. 6)."""
+    scale, unit = options.scale("N·m")
     fig, axes = _subplots(2, 2, figsize=(10, 7), sharex=True)
-    panels = [("M_crank", "crank")] + [(f"M_{j}", j) for j in JOINTS]
+    panels = [("M_crank", "crank")] + [(f"M_{j}", j) for j in LEG_JOINTS]
     for ax, (name, title) in zip(axes.ravel(), panels):
-        for s, colour in zip(series, COLOURS):
+        for k, s in enumerate(series):
+            colour = PALETTE[k % len(PALETTE)]
             if name == "M_crank":
-                s.band(ax, name, colour)
+                s.band(ax, name, colour, scale)
             else:
                 for side, style in (("R", "-"), ("L", "--")):
-                    s.band(ax, f"{name}_{side}", colour, linestyle=style, label=f"{s.label} {side}")
-        crank_axis(ax, "moment [N·m]")
+                    s.band(ax, f"{name}_{side}", colour, scale, linestyle=style, label=f"{s.label} {side}")
+        crank_axis(ax, f"moment [{unit}]")
         ax.set_title(f"{title} (counter-clockwise +)" if title != "crank" else "crank torque M_crank")
         ax.legend(fontsize=7)
-    return _finish(fig, axes, out, "joint_torques")
+    return _finish(fig, axes, options, out, "joint_torques")
 
 
-def anatomical_figure(series: list[Series], out: Path, side: str = "R") -> list[Path]:
-    """Anatomical moments, extensor positive, the area shaded green (extensor) or purple (flexor)."""
+def anatomical_figure(series, options, out, side: str = "R") -> list[Path]:
+    """Anatomical moments, extensor positive; the first condition's area shaded light green
+    (extensor) or light purple (flexor) under the lines and bands."""
+    scale, unit = options.scale("N·m")
     fig, axes = _subplots(3, 1, figsize=(7, 8), sharex=True)
-    for ax, (name, title) in zip(axes, ANATOMICAL):
-        for i, (s, colour) in enumerate(zip(series, ("black",) + COLOURS)):
-            x, y = s.result["crank_angle_deg"], s.result[f"{name}_{side}"]
-            if i == 0:
-                ax.fill_between(x, y, 0, where=y >= 0, color=EXTENSOR, alpha=0.3, label="extensor", interpolate=True)
-                ax.fill_between(x, y, 0, where=y < 0, color=FLEXOR, alpha=0.3, label="flexor", interpolate=True)
-            s.band(ax, f"{name}_{side}", colour, linestyle="-" if i == 0 else "--")
-        crank_axis(ax, f"{title} [N·m]")
+    for ax, name in zip(axes, ANATOMICAL):
+        x, y = series[0].result["crank_angle_deg"], scale * series[0].result[f"{name}_{side}"]
+        ax.fill_between(x, y, 0, where=y >= 0, color=EXTENSOR, alpha=0.15, label="extensor", interpolate=True, zorder=0)
+        ax.fill_between(x, y, 0, where=y < 0, color=FLEXOR, alpha=0.15, label="flexor", interpolate=True, zorder=0)
+        for k, s in enumerate(series):
+            s.band(ax, f"{name}_{side}", PALETTE[k % len(PALETTE)], scale, linestyle=_style(k))
+        crank_axis(ax, f"{name.replace('_', ' ')} [{unit}]")
         ax.legend(fontsize=7, loc="upper right")
     axes[0].set_title(f"{SIDE_WORDS[side].capitalize()} leg: anatomical moments (extensor +)")
-    return _finish(fig, axes, out, f"anatomical_moments_{side}")
+    return _finish(fig, axes, options, out, f"anatomical_moments_{side}")
 
 
-def powers_figure(series: list[Series], out: Path) -> list[Path]:
-    """Hip, knee and ankle power of both legs stacked, against the crank power."""
-    s = series[0].result
-    x = s["crank_angle_deg"]
-    fig, ax = _subplots(figsize=(8, 4.5))
-    parts = [sum(s[f"P_{j}_{side}"] for side in ("R", "L")) for j in JOINTS]
-    for sign in (1, -1):
-        base = np.zeros_like(x)
-        for part, colour, joint in zip(parts, COLOURS, JOINTS):
-            piece = np.maximum(sign * part, 0.0) * sign
-            ax.fill_between(x, base, base + piece, color=colour, alpha=0.6, linewidth=0,
-                            label=f"{joint} (both legs)" if sign == 1 else None)
-            base = base + piece
-    for other, style in zip(series, ("-", "--", ":")):
-        ax.plot(x, other.result["crank_power"], color="black", linestyle=style,
-                label=f"crank power{', ' + other.label if len(series) > 1 else ''}")
-    ax.plot(x, sum(parts), color="0.3", linewidth=0.8, label="sum of leg joints")
-    crank_axis(ax, "power [W]")
-    ax.set_title("Joint powers stacked (+ above, − below) and the crank power")
-    ax.legend(fontsize=7, ncol=2)
-    return _finish(fig, np.array([ax]), out, "joint_powers")
+def powers_figure(series, options, out) -> list[Path]:
+    """Each condition's hip, knee and ankle power of both legs stacked (one panel per condition),
+    against its crank power."""
+    scale, unit = options.scale("W")
+    fig, axes = _subplots(len(series), 1, figsize=(8, 3.2 * len(series) + 0.8), sharex=True, squeeze=False)
+    for ax, s in zip(axes[:, 0], series):
+        r, x = s.result, s.result["crank_angle_deg"]
+        parts = [scale * sum(r[f"P_{j}_{side}"] for side in SIDES) for j in LEG_JOINTS]
+        for sign in (1, -1):
+            base = np.zeros_like(x)
+            for part, colour, joint in zip(parts, PALETTE, LEG_JOINTS):
+                piece = np.maximum(sign * part, 0.0) * sign
+                ax.fill_between(x, base, base + piece, color=colour, alpha=0.6, linewidth=0,
+                                label=f"{joint} (both legs)" if sign == 1 else None)
+                base = base + piece
+        ax.plot(x, scale * r["crank_power"], color="black", label="crank power")
+        ax.plot(x, sum(parts), color="0.35", linewidth=0.8, linestyle="--", label="sum of leg joints")
+        crank_axis(ax, f"power [{unit}]")
+        ax.set_title(f"{s.label}: joint powers stacked (+ above, − below) and the crank power")
+        ax.legend(fontsize=7, ncol=2)
+    return _finish(fig, axes, options, out, "joint_powers")
 
 
-def pedal_clock(series: list[Series], crank_length: float, out: Path, every_deg: float = 15.0,
+def pedal_clock(series, crank_length: float, options, out, every_deg: float = 15.0,
                 metres_per_newton: float = 0.0005) -> list[Path]:
-    """The pedal force of each foot drawn at its pedal every 15° around the crank circle."""
-    fig, ax = _subplots(figsize=(6.5, 6.5))
+    """The pedal force of each foot drawn at its pedal every 15° around the crank circle, one
+    panel per side, one colour per condition."""
+    fig, axes = _subplots(1, 2, figsize=(11, 5.8))
     circle = np.linspace(0, 2 * np.pi, 200)
-    ax.plot(crank_length * np.sin(circle), crank_length * np.cos(circle), color="0.6")
-    reach = crank_length
-    for i, s in enumerate(series):
-        r = s.result
-        angle = r["crank_angle_deg"]
-        pick = np.flatnonzero(np.isclose(np.mod(angle, every_deg), 0) & (angle < 360))
-        for side, sign, width in (("R", 1.0, 0.007), ("L", -1.0, 0.003)):  # left thinner, on top
-            colour = SIDE_COLOURS[side][i % 2]
-            px = sign * crank_length * np.sin(r["q1"][pick])
-            py = sign * crank_length * np.cos(r["q1"][pick])
+    for ax, (side, sign) in zip(axes, (("R", 1.0), ("L", -1.0))):
+        ax.plot(crank_length * np.sin(circle), crank_length * np.cos(circle), color="0.6")
+        reach = crank_length
+        for k, s in enumerate(series):
+            r = s.result
+            angle = r["crank_angle_deg"]
+            pick = np.flatnonzero(np.isclose(np.mod(angle, every_deg), 0) & (angle < 360))
+            px, py = sign * crank_length * np.sin(r["q1"][pick]), sign * crank_length * np.cos(r["q1"][pick])
             fx, fy = r[f"Fx_{side}"][pick], r[f"Fy_{side}"][pick]
             ax.quiver(px, py, fx, fy, angles="xy", scale_units="xy", scale=1 / metres_per_newton,
-                      color=colour, width=width, label=f"{s.label}, {SIDE_WORDS[side]} foot")
+                      color=PALETTE[k % len(PALETTE)], width=0.005, label=s.label)
             reach = max(reach, np.abs(px + metres_per_newton * fx).max(), np.abs(py + metres_per_newton * fy).max())
-    ax.set_xlim(-1.05 * reach, 1.05 * reach)
-    ax.set_ylim(-1.05 * reach, 1.05 * reach)
-    ax.set_aspect("equal")
-    ax.set_ylabel("y, up [m]")
-    ax.set_title(f"Pedal forces every {every_deg:g}° (foot on pedal; {1000 * metres_per_newton:g} mm per N)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.25)
-    return _finish(fig, np.array([ax]), out, "pedal_clock", xlabel="x, forward [m]")
+        ax.set_xlim(-1.05 * reach, 1.05 * reach)
+        ax.set_ylim(-1.05 * reach, 1.05 * reach)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x, forward [m]")
+        ax.set_ylabel("y, up [m]")
+        ax.set_title(f"{SIDE_WORDS[side]} foot on its pedal, every {every_deg:g}° ({1000 * metres_per_newton:g} mm per N)")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.25)
+    fig.tight_layout()
+    paths = [out / f"pedal_clock.{ext}" for ext in options.formats]
+    with rc_context(SAVE_RC):
+        for path in paths:
+            fig.savefig(path, dpi=options.dpi)
+    return paths
 
 
-def all_figures(series: list[Series], crank_length: float, out: str | Path) -> list[Path]:
-    """Every figure of `series` (one result, or several to compare) into the folder `out`."""
+def all_figures(series: list[Series], crank_length: float, out: str | Path, options: Options | None = None,
+                progress=None) -> list[Path]:
+    """The figures of `series` (one condition, or several to compare) into the folder `out`;
+    `progress(done, total)` after each figure."""
+    options = options or Options()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    makers = {"kinematics_R": lambda: kinematics_figure(series, "R", options, out),
+              "kinematics_L": lambda: kinematics_figure(series, "L", options, out),
+              "joint_angles": lambda: joint_angles_figure(series, options, out),
+              "anatomical_moments_R": lambda: anatomical_figure(series, options, out, "R"),
+              "anatomical_moments_L": lambda: anatomical_figure(series, options, out, "L"),
+              "joint_torques": lambda: torques_figure(series, options, out),
+              "joint_powers": lambda: powers_figure(series, options, out),
+              "pedal_clock": lambda: pedal_clock(series, crank_length, options, out)}
+    names = options.names or FIGURE_NAMES
     paths = []
-    for side in ("R", "L"):
-        paths += kinematics_figure(series, side, out)
-        paths += anatomical_figure(series, out, side)
-    paths += torques_figure(series, out)
-    paths += powers_figure(series, out)
-    paths += pedal_clock(series, crank_length, out)
+    for k, name in enumerate(names):
+        paths += makers[name]()
+        if progress:
+            progress(k + 1, len(names))
     return paths

@@ -1,6 +1,6 @@
 """Screenshots of a page in headless Chromium (Debian's `chromium`), for tests and the README.
 
-    uv run python -m viz.screenshot PAGE.html OUT.png [--time MS]
+    uv run python -m pedaling.viz.screenshot PAGE.html OUT.png [--time MS]
 """
 
 from __future__ import annotations
@@ -29,6 +29,18 @@ def screenshot(page: Path, out: Path, virtual_time_ms: int = 2000, size=(1000, 8
         subprocess.run([browser, *FLAGS, f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
                         f"--virtual-time-budget={virtual_time_ms}", f"--screenshot={out}",
                         Path(page).resolve().as_uri()],
+                       check=True, capture_output=True, timeout=timeout)
+    return out
+
+
+def print_pdf(page: Path, out: Path, virtual_time_ms: int = 2000, timeout=180) -> Path:
+    """Print `page` to a PDF at `out`, as a browser's "print to PDF" does (its @media print)."""
+    browser = chromium()
+    if browser is None:
+        raise RuntimeError("no chromium on this machine (Debian package: chromium)")
+    with tempfile.TemporaryDirectory() as profile:
+        subprocess.run([browser, *FLAGS, f"--user-data-dir={profile}", f"--virtual-time-budget={virtual_time_ms}",
+                        "--no-pdf-header-footer", f"--print-to-pdf={out}", Path(page).resolve().as_uri()],
                        check=True, capture_output=True, timeout=timeout)
     return out
 

@@ -1,0 +1,50 @@
+"""`pedaling report`: one self-contained HTML page of one or more conditions."""
+
+from __future__ import annotations
+
+from ..errors import PedalingError
+from .figures import conditions
+from .options import Once, check_out
+from .output import progress_bar
+
+HELP = "one self-contained HTML report (inputs, scene, tables, figures) for a client or a patient file"
+EXAMPLE = """examples:
+  pedaling report --out report.html                              # the default case
+  pedaling report --trial visit1.csv --config rider.toml --out visit1.html
+  pedaling report --trial before.csv --compare after.csv --config rider.toml --labels before after --out cmp.html"""
+
+
+def add(sub, parents) -> None:
+    p = sub.add_parser("report", help=HELP, description=f"{HELP}; it opens from disk, and prints one section"
+                       " a page.", epilog=EXAMPLE, parents=[parents["solver"]], formatter_class=parents["formatter"])
+    p.add_argument("--config", action="append", default=[], metavar="TOML",
+                   help="the rider's config: once for all conditions, or once per condition, in order")
+    p.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE", dest="sets",
+                   help="change one config key in every condition (repeatable)")
+    p.add_argument("--trial", action=Once, metavar="CSV", help="a measured trial as the (first) condition")
+    p.add_argument("--compare", nargs="+", default=[], metavar="CONDITION",
+                   help="more conditions after the first: configs or trial CSVs")
+    p.add_argument("--labels", nargs="+", metavar="LABEL", help="one label per condition (default: file names)")
+    p.add_argument("--title", default="Pedalling report", action=Once, help="the report's title")
+    p.add_argument("--out", required=True, metavar="HTML", action=Once, help="the report file")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from ..viz.report import report_html
+    from ..writing import write_text_atomic
+
+    check_out(args.out)
+    if not str(args.out).lower().endswith((".html", ".htm")):
+        raise PedalingError(f"--out {args.out}: the report is HTML: give a name ending in .html")
+    # the first condition: the trial, else the periodic cycle of the (first) config
+    args.conditions = [Path(args.trial) if args.trial else None, *map(Path, args.compare)]
+    sources = conditions(args, minimum=1)
+    with progress_bar("report") as bar:
+        text = report_html(sources, title=args.title)
+        bar(1, 1)
+    write_text_atomic(args.out, text)
+    print(f"wrote {args.out} ({len(sources)} condition(s), {len(text) / 1e6:.1f} MB): open it in a browser, no server needed")
+    return 0
