@@ -116,3 +116,17 @@ def test_the_exported_urdf_loads_in_mujoco_with_every_body_and_the_models_mass(t
     assert float(model.body_mass.sum()) == pytest.approx(legs + 1e-3, abs=1e-9)  # 1 g on the crank's axis
     assert 'value="0.17"' in out.read_text() or "0.17 " in out.read_text()  # shortest numbers
     assert "0.17000000000000001" not in out.read_text()
+
+
+def test_a_fast_trial_gets_a_cutoff_that_follows_its_cadence_and_the_header_says_so(tmp_path, capsys):
+    """max(10 Hz, 8 x crank frequency): 91 rpm -> 12.1 Hz; 60 rpm -> 10 Hz."""
+    from pedaling.trial import default_cutoff_hz
+
+    assert default_cutoff_hz(91.0) == pytest.approx(8 * 91 / 60) and default_cutoff_hz(60.0) == 10.0
+    t = np.arange(0.0, 3.0, 1e-3)
+    q1 = 2 * math.pi * 91 / 60 * t
+    path = _trial(tmp_path / "fast.csv", t, np.degrees(q1) % 360, default_pedal_forces(q1))
+    code, out, _ = _run(["solve", "--trial", str(path), "--solver", "reference", "--config", str(tmp_path / "c.toml")]
+                        if (tmp_path / "c.toml").write_text("") is not None else [], capsys)
+    assert code == 0
+    assert f"{tmp_path / 'c.toml'}, " in out and f"trial {path}, low-pass 12.1 Hz" in out

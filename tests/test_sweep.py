@@ -57,7 +57,7 @@ def test_sweep_command_writes_a_row_for_every_combination(tmp_path, capsys):
     code = main(["sweep", "--vary", "bike.hip_height=0.66,0.7,0.98", "--vary", "bike.crank_length=0.17",
                  "--solver", "reference", "--workers", "1", "--out", str(out)])
     captured = capsys.readouterr()
-    assert code == 0 and "2 of 3 combination(s) solved, 1 skipped" in captured.out
+    assert code == 0 and "3 combination(s): 2 solved now, 1 skipped" in captured.out
     lines = out.read_text().splitlines()
     assert lines[0].split(",")[:4] == ["bike.hip_height", "bike.crank_length", "status", "reason"]
     assert len(lines) == 4 and lines[1].startswith("0.66,0.17,ok,")

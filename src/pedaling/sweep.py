@@ -103,14 +103,14 @@ def _label(point: dict) -> str:
 
 
 def _run_batch(job):
-    """Solve a batch of combinations: [(point, row or None, reason, warnings)]."""
+    """Solve a batch of combinations: [(index, point, row or None, reason, warnings)]."""
     import warnings
 
     from .solving import solve
 
-    base, points, solver = job
+    base, items, solver = job
     out = []
-    for point in points:
+    for index, point in items:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
@@ -118,43 +118,63 @@ def _run_batch(job):
                 row, reason = row_metrics(result), ""
             except PedalingError as exc:
                 row, reason = None, str(exc)
-        out.append((point, row, reason, [str(w.message) for w in caught]))
+        out.append((index, point, row, _short(reason), [str(w.message) for w in caught]))
     return out
 
 
-def sweep(base: Config, axes: list[tuple[str, list[float]]], solver: str = "pinocchio", executor=None,
-          progress=None, on_warning=None) -> Table:
-    """Solve every combination of the `axes` ((key, values) pairs) over `base`; a Table with a
-    row per combination in the grid's order: the varied keys, `status`, `reason`, `warnings`
-    (what the combination warned, joined by " | "), ROW_METRICS.
-    `executor` (None: in this process) runs the batches; `progress(done, total)` as they finish;
-    `on_warning(point, message)` for each warning a combination raised."""
+def grid_points(axes) -> list[dict]:
+    keys = [k for k, _ in axes]
+    return [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in axes))]
+
+
+def stream(base: Config, axes, solver: str = "pinocchio", runner=None, skip=frozenset(), batch: int = BATCH):
+    """Yield (index, point, row or None, reason, warnings) for every combination of `axes` not
+    in `skip` (grid indices), batch by batch as they complete; `runner(function, jobs)` runs the
+    batches (engine.map_as_completed on a Dask client, or None: in this process)."""
+    from .engine import in_process
+
     if not axes:
         raise ConfigError("sweep: give at least one --vary table.key=values")
     for key, values in axes:  # an unknown key or a bad value is an error once, before any solve
         base.with_values({key: values[0]}, f"--vary {key}")
+    items = [(k, p) for k, p in enumerate(grid_points(axes)) if k not in skip]
+    jobs = [(base, items[i:i + batch], solver) for i in range(0, len(items), batch)]
+    for done in (runner or in_process)(_run_batch, jobs):
+        yield from done
+
+
+def table_of(axes, rows) -> Table:
+    """The sweep Table of (index, point, row, reason, warnings) rows, in the grid's order."""
+    rows = sorted(rows, key=lambda r: r[0])
     keys = [k for k, _ in axes]
-    points = [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in axes))]
-    batches = [(base, points[i:i + BATCH], solver) for i in range(0, len(points), BATCH)]
-    outputs = (executor.map if executor is not None else map)(_run_batch, batches)
-    rows, warned, done = [], [], 0
-    for batch in outputs:
-        for point, row, reason, caught in batch:
-            rows.append((point, row, reason))
-            warned.append(" | ".join(caught))
-            for message in caught:
-                if on_warning:
-                    on_warning(point, message)
-        done += len(batch)
-        if progress:
-            progress(done, len(points))
-    columns = {k: np.array([p[k] for p, _, _ in rows]) for k in keys}
-    columns["status"] = np.array(["ok" if row else "skipped" for _, row, _ in rows], dtype=object)
-    columns["reason"] = np.array([_short(reason) for _, _, reason in rows], dtype=object)
-    columns["warnings"] = np.array(warned, dtype=object)
+    columns = {k: np.array([r[1][k] for r in rows]) for k in keys}
+    columns["status"] = np.array(["ok" if r[2] else "skipped" for r in rows], dtype=object)
+    columns["reason"] = np.array([r[3] for r in rows], dtype=object)
+    columns["warnings"] = np.array([" | ".join(r[4]) for r in rows], dtype=object)
     for name in ROW_METRICS:
-        columns[name] = np.array([row[name] if row else np.nan for _, row, _ in rows])
+        columns[name] = np.array([r[2][name] if r[2] else np.nan for r in rows])
     return Table(columns, precision=6)
+
+
+def sweep(base: Config, axes: list[tuple[str, list[float]]], solver: str = "pinocchio", executor=None,
+          progress=None, on_warning=None, runner=None) -> Table:
+    """Solve every combination of the `axes` ((key, values) pairs) over `base`; a Table with a
+    row per combination in the grid's order: the varied keys, `status`, `reason`, `warnings`
+    (what the combination warned, joined by " | "), ROW_METRICS. The batches run on `runner`
+    (see `stream`), or on `executor` (anything with `map`, as concurrent.futures has), or here;
+    `progress(done, total)` as they finish; `on_warning(point, message)` for each warning."""
+    if executor is not None:
+        runner = lambda function, jobs: executor.map(function, jobs)  # noqa: E731
+    total = len(grid_points(axes)) if axes else 0
+    rows = []
+    for row in stream(base, axes, solver, runner):
+        rows.append(row)
+        for message in row[4]:
+            if on_warning:
+                on_warning(row[1], message)
+        if progress:
+            progress(len(rows), total)
+    return table_of(axes, rows)
 
 
 def _short(reason: str) -> str:

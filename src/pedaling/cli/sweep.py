@@ -1,12 +1,13 @@
-"""`pedaling sweep`: every combination of some config values, one summary row each."""
+"""`pedaling sweep`: every combination of some config values, one summary row each, on Dask."""
 
 from __future__ import annotations
 
 import sys
 
-from ..sweep import parse_vary, sweep
+from ..sweep import ROW_METRICS, grid_points, parse_vary, stream, table_of
 from .options import Once, check_out, config_from_args
-from .output import progress_bar, write
+from .output import progress_bar
+from .streaming import RowStream, cells
 from .tabulate import format_table
 
 SHOWN_WARNINGS = 3
@@ -15,53 +16,88 @@ TERMINAL_COLUMNS = ("min_knee_flexion_R_deg", "peak_extensor_hip_R", "peak_exten
 HELP = "solve every combination of some config values"
 EXAMPLE = """examples:
   pedaling sweep --vary bike.hip_height=0.60:0.70:11 --vary bike.crank_length=0.165,0.170,0.175
-  pedaling sweep --vary bike.hip_height=0.60:0.70/0.01 --set pedal_forces.power_w=150 --out sweep.csv"""
+  pedaling sweep --vary bike.hip_height=0.60:0.70/0.01 --set pedal_forces.power_w=100 --out sweep.csv
+  pedaling sweep --vary bike.hip_height=0.60:0.70:101 --out sweep.csv --scheduler tcp://10.0.0.5:8786 --resume"""
+
+
+def dask_parent():
+    import argparse
+
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--scheduler", default=None, action=Once, metavar="ADDRESS",
+                   help="run on an existing Dask cluster (tcp://HOST:8786; see the README) instead of a local one")
+    p.add_argument("--workers", type=int, default=None, action=Once,
+                   help="worker processes of the local cluster (default: one per core; 1 runs in this process)")
+    return p
+
+
+def runner_of(args, stack):
+    """The batch runner for --scheduler / --workers: a Dask client kept open on `stack`."""
+    from ..engine import dask_client, map_as_completed
+
+    if args.scheduler is None and args.workers == 1:
+        return None
+    client = stack.enter_context(dask_client(args.scheduler, args.workers))
+    return lambda function, jobs: map_as_completed(client, function, jobs)
 
 
 def add(sub, parents) -> None:
     p = sub.add_parser("sweep", help=HELP, description=f"{HELP}: a row per combination (skipped ones"
-                       " too, with the reason).", epilog=EXAMPLE, parents=[parents["config"], parents["solver"]],
-                       formatter_class=parents["formatter"])
+                       " too, with the reason).", epilog=EXAMPLE,
+                       parents=[parents["config"], parents["solver"], dask_parent()], formatter_class=parents["formatter"])
     p.add_argument("--vary", action="append", default=[], metavar="TABLE.KEY=VALUES",
                    help="start:stop:count, start:stop/step or v1,v2,... (repeatable)")
-    p.add_argument("--out", metavar="CSV", action=Once, help="write the table here (default: print it)")
-    p.add_argument("--workers", type=int, default=None, action=Once,
-                   help="worker processes (default: one per core; 1 runs in this process)")
+    p.add_argument("--out", metavar="CSV", action=Once, help="write the table here as rows complete (default: print it)")
+    p.add_argument("--resume", action="store_true", help="with --out: skip the combinations an interrupted run kept")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
-    import os
-    from concurrent.futures import ProcessPoolExecutor
+    import contextlib
 
     check_out(args.out)
     base = config_from_args(args)
     axes = [parse_vary(v) for v in args.vary]
+    keys = [k for k, _ in axes]
+    total = len(grid_points(axes)) if axes else 0
     warned: list[str] = []
-    workers = args.workers or os.cpu_count() or 1
-
-    def on_warning(point, message):  # the first few in full, the rest counted
-        where = ", ".join(f"{k}={v:g}" for k, v in point.items())
-        warned.append(where)
-        if len(warned) <= SHOWN_WARNINGS:
-            print(f"warning: [{where}] {message}", file=sys.stderr)
-
-    with progress_bar("sweep") as bar:
-        if workers == 1:
-            table = sweep(base, axes, args.solver, progress=bar, on_warning=on_warning)
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                table = sweep(base, axes, args.solver, executor=pool, progress=bar, on_warning=on_warning)
-    ok = int((table["status"] == "ok").sum())
-    power = base.pedal_forces.power_w
-    at_power = f", all at {power:g} W mean crank power" if power else ""
+    header = [*keys, "status", "reason", "warnings", *ROW_METRICS]
+    rows, solved = [], 0
+    with contextlib.ExitStack() as stack:
+        out = stack.enter_context(RowStream(args.out, header, args.resume)) if args.out else None
+        skip = out.done if out else frozenset()
+        runner = runner_of(args, stack)
+        bar = stack.enter_context(progress_bar("sweep"))
+        try:
+            for row in stream(base, axes, args.solver, runner, skip):
+                index, point, values, reason, caught = row
+                solved += values is not None
+                for message in caught:
+                    warned.append(message)
+                    if len(warned) <= SHOWN_WARNINGS:
+                        print(f"warning: [{', '.join(f'{k}={v:g}' for k, v in point.items())}] {message}", file=sys.stderr)
+                if out:
+                    out.write(index, [*point.values(), "ok" if values else "skipped", reason, " | ".join(caught),
+                                      *cells(values, ROW_METRICS)])
+                else:
+                    rows.append(row)
+                bar(len(skip) + (out.count if out else len(rows)), total)
+        except KeyboardInterrupt:
+            if out:
+                print(f"interrupted: {out.count + len(skip)} of {total} rows kept in {out.partial};"
+                      " the same command with --resume goes on", file=sys.stderr)
+            raise
+        if out:
+            out.finish()
+    more = f" ({len(warned) - SHOWN_WARNINGS} more warnings not shown)" if len(warned) > SHOWN_WARNINGS else ""
+    power = f", all at {base.pedal_forces.power_w:g} W mean crank power" if base.pedal_forces.power_w else ""
     if args.out:
-        write(table, args.out, f"{len(table)} rows")
+        print(f"wrote {args.out} ({total} rows)")
     else:
-        keys = [k for k, _ in axes]
+        table = table_of(axes, rows)
         print(format_table(table, [*keys, "status", *TERMINAL_COLUMNS]))
         print("(every column, and the reasons of skipped rows: --out sweep.csv)")
-    more = f" ({len(warned) - SHOWN_WARNINGS} more warnings not shown)" if len(warned) > SHOWN_WARNINGS else ""
-    print(f"{ok} of {len(table)} combination(s) solved, {len(table) - ok} skipped (see status, reason)"
-          f"{at_power}; {len(set(warned))} with warnings (see warnings){more}")
-    return 0 if ok else 2
+    resumed = f", {len(skip)} kept from before" if skip else ""
+    print(f"{total} combination(s): {solved} solved now{resumed}, {total - solved - len(skip)} skipped (see status, reason)"
+          f"{power}; {len(warned)} warnings{more}")
+    return 0 if solved or skip else 2
