@@ -48,13 +48,21 @@ def default_forces_cadence_rpm() -> float:
 
 def default_pedal_forces(q1) -> np.ndarray:
     """The embedded Park et al. (2022) mean pedal force at the right crank angle `q1` [rad]:
-    the right pedal at its own angle, the left half a turn later. Shape (N, 4) [N]."""
+    the right pedal at its own angle, the left half a turn later. Shape (N, 4) [N].
+    One basis serves all four columns: cos k(θ + π) = (−1)^k cos kθ, and likewise the sines."""
     series = _default_series()
     q1 = np.asarray(q1, dtype=float)
-    own = {"R": q1, "L": q1 + math.pi}
-    return np.column_stack(
-        [fourier_series(series[c[:2]], own[c[-1]]) for c in FORCE_COLUMNS]
-    )
+    k = np.arange(1, len(series["Fx"]["a"]) + 1)
+    kq = np.multiply.outer(q1, k)
+    cos, sin = np.cos(kq), np.sin(kq)
+    flip = (-1.0) ** k  # the left pedal, half a turn on
+    out = np.empty((q1.size, 4))
+    for col, name in enumerate(("Fx", "Fy")):
+        s = series[name]
+        a, b = np.asarray(s["a"]), np.asarray(s["b"])
+        out[:, col] = s["a0"] + cos @ a + sin @ b
+        out[:, 2 + col] = s["a0"] + cos @ (a * flip) + sin @ (b * flip)
+    return out
 
 
 def pedal_frame_to_global(fn, ft, phi_p):
@@ -94,21 +102,31 @@ def pedal_forces_from_csv(path: str | Path, motion: Motion, offsets: dict, frame
     from scipy.interpolate import CubicSpline  # here, not at import: it takes 0.8 s to load
 
     path = Path(path)
-    columns = read_columns(path, ["crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS], optional=["time_s"])
-    if "time_s" in columns:
-        raise InputDataError(f"{path}: this looks like a trial (it has a time_s column): use --trial, not"
-                             " --forces (a force profile is one cycle over crank angle)")
-    kind = "global" if FORCE_COLUMNS[0] in columns else "pedal"
-    names = FORCE_COLUMNS if kind == "global" else PEDAL_FRAME_COLUMNS
-    angles = columns["crank_angle_deg"]
-    values = np.column_stack([columns[c] for c in names])
-    angles, values = _one_period(path, angles, values)
+    if not path.is_file():
+        raise InputDataError(f"{path}: file not found")
+    stat = path.stat()
+    kind, angles, values = _profile(str(path), stat.st_mtime_ns, stat.st_size)
     spline = CubicSpline(np.append(angles, angles[0] + 360.0),
                          np.vstack((values, values[:1])), bc_type="periodic")
     on_grid = spline(np.mod(motion.crank_angle_deg - angles[0], 360.0) + angles[0])
     if kind == "global":
         return on_grid
     return to_global(on_grid, motion.q, offsets, frame)
+
+
+@functools.lru_cache(maxsize=16)
+def _profile(path: str, mtime_ns: int, size: int):
+    """(kind "global" | "pedal", angles [deg], values (M, 4) [N]) of a force file, checked; kept
+    per path and modification (a file changed on disk is read again)."""
+    columns = read_columns(path, ["crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS], optional=["time_s"])
+    if "time_s" in columns:
+        raise InputDataError(f"{path}: this looks like a trial (it has a time_s column): use --trial, not"
+                             " --forces (a force profile is one cycle over crank angle)")
+    kind = "global" if FORCE_COLUMNS[0] in columns else "pedal"
+    names = FORCE_COLUMNS if kind == "global" else PEDAL_FRAME_COLUMNS
+    angles, values = _one_period(Path(path), columns["crank_angle_deg"], np.column_stack([columns[c] for c in names]))
+    angles.flags.writeable = values.flags.writeable = False
+    return kind, angles, values
 
 
 def _one_period(path: Path, angles: np.ndarray, values: np.ndarray):

@@ -30,9 +30,18 @@ CHUNK_FRAMES = 5_000  # frames solved at once: bounds the working memory and kee
 
 
 def _pinocchio(config: Config, threads: int | None):
+    return _pinocchio_solver(config.bike, config.right, config.left, config.gravity, threads).solve
+
+
+@functools.lru_cache(maxsize=32)
+def _pinocchio_solver(bike, right, left, gravity, threads):
+    """The Pinocchio models of one rider and bike, built once and kept (keyed by the values
+    the models depend on: the bike, both legs and gravity), so a repeated solve or a sweep
+    point seen before costs no build."""
+    from .config import Config
     from .pinocchio_solver import Solver
 
-    return Solver(config, threads=threads).solve
+    return Solver(Config(bike, right, left, gravity=gravity), threads=threads)
 
 
 def _reference(config: Config, threads: int | None):
