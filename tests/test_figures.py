@@ -33,7 +33,7 @@ def test_compare_trials_overlays_two_configs_and_tabulates_the_difference(tmp_pa
     _opens(out)
     lines = (out / "metrics.csv").read_text().splitlines()
     assert lines[0] == "metric,default,higher,higher - default,higher change %"
-    rows = {line.split(",")[0]: [float(v) for v in line.split(",")[1:]] for line in lines[1:]}
+    rows = {line.split(",")[0]: [float(v) if v else float("nan") for v in line.split(",")[1:]] for line in lines[1:]}
     a, b, diff, pct = rows["moment_cost_Nm"]
     # written at 6 significant digits (a summary table)
     assert diff == pytest.approx(b - a, abs=2e-4) and pct == pytest.approx(100 * (b - a) / a, rel=1e-4) and a != b

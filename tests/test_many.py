@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 DASK = Path(sys.executable).parent / "dask"
@@ -92,3 +93,93 @@ def test_an_interrupted_sweep_resumed_gives_the_uninterrupted_output(tmp_path, l
     assert resumed.returncode == 0, resumed.stderr
     assert f"{kept} kept from before" in resumed.stdout
     assert out.read_text() == local_run and not partial.exists()
+
+
+def _write_trial(path, seconds=7.0, rate=250.0, seed=0):
+    import math
+
+    from pedaling.forces import default_pedal_forces
+
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, seconds, 1 / rate)
+    q1 = 2 * math.pi * 0.55 * t - 0.3
+    F = default_pedal_forces(q1) + rng.normal(0, 2.0, (t.size, 4))
+    np.savetxt(path, np.column_stack((t, np.degrees(q1) % 360, F)), delimiter=",", comments="", fmt="%.6f",
+               header="time_s,crank_angle_deg,Fx_R,Fy_R,Fx_L,Fy_L")
+    return path
+
+
+def test_batch_solves_each_trial_with_its_sidecar_reports_a_bad_file_and_exits_1(tmp_path, capsys):
+    import pedaling
+    from pedaling.cli import main
+
+    study = tmp_path / "study"
+    study.mkdir()
+    a, b = _write_trial(study / "p01.csv"), _write_trial(study / "p02.csv", seed=1)
+    (study / "p02.toml").write_text("[bike]\nhip_height = 0.68\n")
+    bad = study / "p03.csv"
+    bad.write_text("time_s,crank_angle_deg,Fx_R\n0,0,1\n")
+    out = tmp_path / "results"
+    code = main(["batch", str(a), str(b), str(bad), "--solver", "reference", "--workers", "1", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 1 and "2 of 3 trial(s) solved" in captured.out
+    assert f"error: skipped: {bad}: missing column 'Fy_R'" in captured.err
+    for stem in ("p01", "p02"):
+        assert {p.name for p in (out / stem).iterdir()} == {"samples.csv", "cycles.csv", "per_cycle.csv"}
+    lines = (out / "summary.csv").read_text().splitlines()
+    assert len(lines) == 4 and lines[0].startswith("trial,status,error,config,warnings,cycles,")
+    rows = {line.split(",")[0]: line for line in lines[1:]}
+    assert f"{study / 'p02.toml'}" in rows[str(b)] and ",ok," in rows[str(a)] and ",error," in rows[str(bad)]
+    alone = pedaling.solve_trial(pedaling.load_config(study / "p02.toml"), b, "reference")
+    mean_power = float(rows[str(b)].split(",")[7])
+    assert mean_power == pytest.approx(np.mean(alone.per_cycle["mean_crank_power_W"]), rel=1e-5)
+
+
+def test_uncertainty_bands_contain_the_nominal_and_sensitivities_name_the_inputs(tmp_path, capsys):
+    import pedaling
+    from pedaling.cli import main
+
+    out = tmp_path / "u.csv"
+    assert main(["uncertainty", "--samples", "300", "--workers", "1", "--seed", "5", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "300 samples" in text and "first-order sensitivity" in text
+    table = np.genfromtxt(out, delimiter=",", names=True)
+    nominal = pedaling.solve(None, "reference")
+    for column in ("M_knee_R", "hip_extension_R", "P_hip_R"):
+        mean, sd = table[f"{column}_mean"], table[f"{column}_sd"]
+        lo, hi = table[f"{column}_p25"], table[f"{column}_p975"]  # genfromtxt drops the dots of p2.5, p97.5
+        assert (lo <= mean + 1e-9).all() and (mean <= hi + 1e-9).all() and (sd > 0).all()
+        # the nominal rider lies inside the 95 % band at (almost) every crank angle
+        assert np.mean((nominal[column] >= lo) & (nominal[column] <= hi)) > 0.95
+        # a normal-ish spread: the band is about 4 SD wide (histogram quantiles, 300 samples)
+        width = np.median((hi - lo) / np.maximum(sd, 1e-9))
+        assert 3.0 < width < 5.0, width
+    sens = (tmp_path / "u_sensitivity.csv").read_text().splitlines()
+    assert sens[0].startswith("input,peak_hip_extension_R") and sens[-1].startswith("remainder,")
+    thigh_mass = [float(v) for v in next(line for line in sens if line.startswith("thigh.mass,")).split(",")[1:]]
+    assert thigh_mass[0] > 0.3  # de Leva and Dempster differ most in the thigh's mass: it drives the hip's peak
+    assert (tmp_path / "u.png").stat().st_size > 10_000
+
+
+def test_uncertainty_is_reproducible_from_its_seed_and_independent_of_batching():
+    import pedaling
+    from pedaling.uncertainty import uncertainty
+
+    base = pedaling.load_config()
+    a, _, _ = uncertainty(base, 60, seed=3, solver="reference", batch=20)
+    b, _, _ = uncertainty(base, 60, seed=3, solver="reference", batch=20)
+    np.testing.assert_array_equal(a["M_knee_R_mean"], b["M_knee_R_mean"])
+    c, _, _ = uncertainty(base, 60, seed=4, solver="reference", batch=20)
+    assert not np.array_equal(a["M_knee_R_mean"], c["M_knee_R_mean"])
+
+
+def test_a_sweep_written_as_parquet_reads_back(tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    from pedaling.cli import main
+
+    out = tmp_path / "s.parquet"
+    assert main(["sweep", "--vary", "bike.hip_height=0.66,0.70,0.98", "--solver", "reference", "--workers", "1",
+                 "--out", str(out)]) == 0
+    table = pq.read_table(out).to_pydict()
+    assert table["bike.hip_height"] == [0.66, 0.70, 0.98] and table["status"] == ["ok", "ok", "skipped"]
+    assert np.isnan(table["moment_cost"][2]) and table["moment_cost"][0] > 0

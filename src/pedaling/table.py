@@ -106,9 +106,18 @@ class Table:
         frame = self.to_dataframe()
         write_atomic_binary(path, lambda stream: frame.to_excel(stream, index=False))
 
+    def to_parquet(self, path: str | Path) -> None:
+        """Write the table as Parquet (pyarrow, the `pedaling[parquet]` extra), atomically."""
+        from .writing import write_parquet_atomic
+
+        write_parquet_atomic(path, self.columns)
+
     def write(self, path: str | Path, progress=None) -> None:
-        """Write as CSV, or as Excel where the name ends in .xlsx."""
-        if str(path).lower().endswith(".xlsx"):
+        """Write as CSV, or as Excel or Parquet where the name ends in .xlsx or .parquet."""
+        name = str(path).lower()
+        if name.endswith(".xlsx"):
             self.to_xlsx(path)
+        elif name.endswith(".parquet"):
+            self.to_parquet(path)
         else:
             self.to_csv(path, progress)

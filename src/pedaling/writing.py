@@ -33,10 +33,11 @@ def write_csv_atomic(path: str | Path, header: list[str], data, progress=None, d
         raise ValueError(f"{len(header)} names for {len(columns)} columns")
     n = len(columns[0]) if columns else 0
     text = [np.asarray(c).dtype.kind in "OUS" for c in columns]  # text columns are written as is
-    if digits is not None:
-        columns = [c if is_text else snap_zeros(c) for c, is_text in zip(columns, text)]
-    number = f"%.{digits}g" if digits is not None else "%r"
-    row = ",".join("%s" if t else number for t in text) + "\n"
+    if digits is not None:  # summary tables: rounded, exact zeros, and empty cells for no value
+        columns = [c if is_text else np.array(["" if v != v else f"{v:.{digits}g}" for v in snap_zeros(c).tolist()],
+                                               dtype=object) for c, is_text in zip(columns, text)]
+        text = [True] * len(columns)
+    row = ",".join("%s" if t else "%r" for t in text) + "\n"
 
     def body(stream):
         stream.write(",".join(header) + "\n")
@@ -105,3 +106,15 @@ def write_atomic(path: str | Path, body, binary: bool = False) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_parquet_atomic(path: str | Path, columns: dict) -> None:
+    """Write named columns as a Parquet file (pyarrow: the `pedaling[parquet]` extra), atomically."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise PedalingError(f"{path}: writing .parquet needs pyarrow: pip install 'pedaling[parquet]'") from None
+    arrays = {name: (pa.array(list(map(str, values))) if np.asarray(values).dtype.kind in "OUS"
+                     else pa.array(np.asarray(values, dtype=float))) for name, values in columns.items()}
+    write_atomic_binary(path, lambda stream: pq.write_table(pa.table(arrays), stream))

@@ -13,10 +13,10 @@ import warnings
 
 from .. import __version__
 from ..errors import PedalingError
-from . import compare, export, figures, fit, init, report, solve, sweep, view
+from . import batch, compare, export, figures, fit, init, report, solve, sweep, uncertainty, view
 from .options import config_parent, cycle_parent, solver_parent, trial_parent
 
-COMMANDS = (solve, compare, view, sweep, fit, figures, report, export, init)
+COMMANDS = (solve, compare, view, sweep, fit, uncertainty, batch, figures, report, export, init)
 
 
 class Parser(argparse.ArgumentParser):

@@ -12,8 +12,10 @@ import io
 import os
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import PedalingError
-from ..writing import file_mode, write_text_atomic
+from ..writing import file_mode, write_parquet_atomic, write_text_atomic
 
 
 def cells(values: dict | None, names) -> list[str]:
@@ -54,11 +56,21 @@ class RowStream:
             reader = csv.reader(stream)
             next(reader)
             rows = sorted((row for row in reader if row), key=lambda row: int(row[0]))
-        text = io.StringIO()
-        writer = csv.writer(text, lineterminator="\n")
-        writer.writerow(self.header)
-        writer.writerows(row[1:] for row in rows)
-        write_text_atomic(self.out, text.getvalue())
+        if self.out.suffix.lower() == ".parquet":
+            columns = {}
+            for k, name in enumerate(self.header):
+                values = [row[k + 1] for row in rows]
+                try:
+                    columns[name] = [float(v) if v != "" else float("nan") for v in values]
+                except ValueError:
+                    columns[name] = np.array(values, dtype=object)
+            write_parquet_atomic(self.out, columns)
+        else:
+            text = io.StringIO()
+            writer = csv.writer(text, lineterminator="\n")
+            writer.writerow(self.header)
+            writer.writerows(row[1:] for row in rows)
+            write_text_atomic(self.out, text.getvalue())
         self.partial.unlink()
 
     def __enter__(self):

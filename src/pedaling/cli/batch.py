@@ -1,0 +1,56 @@
+"""`pedaling batch`: many trials, each with its config, on Dask; one summary table."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from pathlib import Path
+
+from ..batch import run_trial, summary_table
+from ..errors import PedalingError
+from .options import Once, check_out_folder
+from .output import progress_bar
+from .sweep import dask_parent, runner_of
+
+HELP = "many trials at once, each with its config (a sidecar TOML beside it, or one for all)"
+EXAMPLE = """examples:
+  pedaling batch study/*.csv --out results/                    # study/p01.toml beside study/p01.csv, ...
+  pedaling batch visits/*.csv --config rider.toml --out results/ --scheduler tcp://10.0.0.5:8786"""
+
+
+def add(sub, parents) -> None:
+    p = sub.add_parser("batch", help=HELP, description=f"{HELP}: per trial the outputs of solve --trial in"
+                       " its own folder, and summary.csv; a bad file is reported and skipped (exit 1).",
+                       epilog=EXAMPLE, parents=[parents["solver"], dask_parent()], formatter_class=parents["formatter"])
+    p.add_argument("trials", nargs="+", type=Path, metavar="TRIAL", help="trial CSVs")
+    p.add_argument("--config", type=Path, action=Once, metavar="TOML",
+                   help="the config of trials without a sidecar (default: the embedded default)")
+    p.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE", dest="sets",
+                   help="change one config key for every trial (repeatable)")
+    p.add_argument("--out", required=True, type=Path, action=Once, metavar="DIR", help="the results folder")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..engine import in_process
+
+    check_out_folder(args.out)
+    if args.config is not None and not args.config.is_file():
+        raise PedalingError(f"{args.config}: config file not found")
+    args.out.mkdir(parents=True, exist_ok=True)
+    jobs = [(str(t), args.config, tuple(args.sets), str(args.out), args.solver) for t in args.trials]
+    rows = []
+    with contextlib.ExitStack() as stack:
+        runner = runner_of(args, stack) if len(jobs) > 1 else None
+        bar = stack.enter_context(progress_bar("trials"))
+        for row in (runner or in_process)(run_trial, jobs):
+            rows.append(row)
+            if row["status"] != "ok":
+                print(f"error: skipped: {row['error']}", file=sys.stderr)
+            bar(len(rows), len(jobs))
+    table = summary_table(rows)
+    table.to_csv(args.out / "summary.csv")
+    failed = sum(r["status"] != "ok" for r in rows)
+    print(f"{len(rows) - failed} of {len(rows)} trial(s) solved; wrote {args.out}/<trial>/ and {args.out / 'summary.csv'}"
+          + (f"; {failed} failed (see summary.csv)" if failed else ""))
+    return 1 if failed else 0
