@@ -31,7 +31,7 @@ ROW_METRICS = (
     "min_knee_flexion_R_deg", "min_knee_flexion_R_at_deg", "min_knee_flexion_L_deg", "min_knee_flexion_L_at_deg",
     "moment_cost", "mean_crank_power",
 )
-BATCH = 16  # combinations a task: one rider takes milliseconds, too little to ship alone
+BATCH = 48  # combinations a task: one rider takes milliseconds, too little to ship alone (bench_many.py)
 
 
 def _decimals(text: str) -> int:

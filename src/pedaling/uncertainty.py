@@ -10,8 +10,8 @@ tables for the same segments, de Leva (1996) and Dempster (1955, as tabulated by
 package's assumption for a calibrated instrumented pedal (2 N, 2 N, 1°): set your sensor's.
 
 Aggregation keeps the memory independent of the number of samples: exact running sums for the
-mean and SD per crank angle, a 512-bin histogram per column and crank angle (over a range set
-from the first batch and widened to 4 × its spread each side) for the 2.5 and 97.5 percentiles,
+mean and SD per crank angle, a 256-bin histogram per column and crank angle (over the first
+batch's range widened by that range each side) for the 2.5 and 97.5 percentiles,
 and running sums of inputs and peak moments for the first-order sensitivity indices, estimated
 as the squared correlation of each input with each peak (for independent inputs and a nearly
 linear response, Saltelli et al. 2008, Global Sensitivity Analysis, ch. 1); what no input
@@ -53,7 +53,7 @@ SPREADS = default_spreads()
 COLUMNS = (*(f"M_{j}" for j in JOINT_NAMES), *(f"{n}_{s}" for s in SIDES for n in ANATOMICAL),
            *(f"P_{j}" for j in JOINT_NAMES), "crank_power")
 PEAKS = tuple(f"peak_{n}_{s}" for s in SIDES for n in ANATOMICAL)
-BINS = 512
+BINS = 256
 
 
 def input_names(spreads: dict) -> list[str]:
@@ -78,7 +78,20 @@ def perturbed(base: Config, spreads: dict, z: np.ndarray) -> Config:
 
 
 def run_batch(job):
-    """Solve one batch of samples: (inputs z (n, k), columns (n, len(COLUMNS), frames) float32)."""
+    """Solve one batch of samples and fold it into a partial Aggregate of the given ranges (so
+    the binning runs on the workers), or, without ranges (the pilot batch), return the raw
+    (inputs z (n, k), columns (n, len(COLUMNS), frames) float32)."""
+    *job, ranges = job
+    z, out = solve_batch(tuple(job))
+    if ranges is None:
+        return z, out
+    partial = Aggregate.empty(*ranges, n_inputs=z.shape[1])
+    partial.add(z, out)
+    return partial
+
+
+def solve_batch(job):
+    """(inputs z (n, k), columns (n, len(COLUMNS), frames) float32) of one batch of samples."""
     from .motion import constant_cadence
     from .solving import pedal_forces_for, solve
 
@@ -105,25 +118,50 @@ class Aggregate:
 
     def __init__(self, first: np.ndarray, n_inputs: int):
         lo, hi = first.min(axis=0).astype(float), first.max(axis=0).astype(float)
-        pad = 4 * np.maximum(hi - lo, 1e-6)
-        self.lo, self.width = lo - pad, (hi - lo + 2 * pad) / BINS
-        self.counts = np.zeros((*lo.shape, BINS), dtype=np.int64)
+        pad = np.maximum(hi - lo, 1e-6)  # the first batch's range, widened by itself each side
+        self._setup(lo - pad, (hi - lo + 2 * pad) / BINS, n_inputs)
+
+    @classmethod
+    def empty(cls, lo, width, n_inputs: int) -> Aggregate:
+        out = cls.__new__(cls)
+        out._setup(lo, width, n_inputs)
+        return out
+
+    @property
+    def ranges(self):
+        return self.lo, self.width
+
+    def merge(self, other: Aggregate) -> None:
+        """Add another aggregate of the same ranges (a worker's batch)."""
+        self.n += other.n
+        self.clipped += other.clipped
+        for name in ("sum", "sq", "counts", "x", "xx", "y", "yy", "xy"):
+            setattr(self, name, getattr(self, name) + getattr(other, name))
+
+    def _setup(self, lo, width, n_inputs: int) -> None:
+        self.lo, self.width = lo, width
+        self._lo32, self._inv32 = self.lo.astype(np.float32), (1.0 / self.width).astype(np.float32)
+        self._cells = (np.arange(self.lo.size, dtype=np.int64) * BINS).reshape(self.lo.shape)
+        self.counts = np.zeros((*lo.shape, BINS), dtype=np.int32)
         self.n, self.sum, self.sq = 0, np.zeros(lo.shape), np.zeros(lo.shape)
         self.clipped = 0
         k, p = n_inputs, len(PEAKS)
         self.x, self.xx, self.y, self.yy, self.xy = np.zeros(k), np.zeros(k), np.zeros(p), np.zeros(p), np.zeros((k, p))
 
     def add(self, z: np.ndarray, values: np.ndarray) -> None:
+        counts = self.counts.ravel()
+        for start in range(0, len(values), 32):  # small pieces: the temporaries stay in cache
+            v32 = values[start:start + 32]
+            v = v32.astype(float)
+            self.n += len(v)
+            self.sum += v.sum(axis=0)
+            self.sq += np.einsum("ijk,ijk->jk", v, v)
+            scaled = (v32 - self._lo32) * self._inv32  # float32: this runs on the client for every batch
+            self.clipped += int(((scaled < 0) | (scaled >= BINS)).sum())
+            b = np.clip(scaled, 0, BINS - 1).astype(np.int64) + self._cells
+            uniq, n = np.unique(b, return_counts=True)
+            counts[uniq] += n
         v = values.astype(float)
-        self.n += len(v)
-        self.sum += v.sum(axis=0)
-        self.sq += (v * v).sum(axis=0)
-        b = np.floor((v - self.lo) / self.width).astype(np.int64)
-        self.clipped += int(((b < 0) | (b >= BINS)).sum())
-        b = np.clip(b, 0, BINS - 1)
-        cells = np.arange(self.lo.size).reshape(self.lo.shape)
-        flat = (cells[None] * BINS + b).ravel()
-        self.counts += np.bincount(flat, minlength=self.counts.size).reshape(self.counts.shape)
         anatomical = [COLUMNS.index(p[len("peak_"):]) for p in PEAKS]
         y = v[:, anatomical, :].max(axis=2)  # the peak extensor moment of each joint
         self.x += z.sum(axis=0)
@@ -159,7 +197,7 @@ class Aggregate:
 
 def uncertainty(base: Config, samples: int, seed: int = 0, force_sd: float = 2.0, force_bias: float = 2.0,
                 angle_sd: float = 1.0, spreads: dict | None = None, solver: str = "pinocchio", runner=None,
-                batch: int = 100, progress=None):
+                batch: int = 250, progress=None):
     """(per-angle Table, sensitivity Table, Aggregate) of `samples` Monte Carlo solves; the
     batches run on `runner(function, jobs)` (engine.map_as_completed) or here."""
     from .engine import in_process
@@ -170,13 +208,15 @@ def uncertainty(base: Config, samples: int, seed: int = 0, force_sd: float = 2.0
     seeds = np.random.SeedSequence(seed).spawn(math.ceil(samples / batch))
     jobs = [(base, spreads, s, min(batch, samples - k * batch), force_sd, force_bias, angle_sd, solver)
             for k, s in enumerate(seeds)]
-    agg, done = None, 0
-    for z, values in (runner or in_process)(run_batch, jobs):
-        agg = agg or Aggregate(values, z.shape[1])
-        agg.add(z, values)
-        done += len(values)
+    z, values = run_batch((*jobs[0], None))  # the pilot batch, here: it sets the histograms' ranges
+    agg = Aggregate(values, z.shape[1])
+    agg.add(z, values)
+    if progress:
+        progress(agg.n, samples)
+    for partial in (runner or in_process)(run_batch, [(*job, agg.ranges) for job in jobs[1:]]):
+        agg.merge(partial)
         if progress:
-            progress(done, samples)
+            progress(agg.n, samples)
     mean, sd = agg.mean_sd()
     lo, hi = agg.percentile(2.5), agg.percentile(97.5)
     columns = {"crank_angle_deg": crank_grid(base.motion.step_deg)}

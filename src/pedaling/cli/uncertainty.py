@@ -20,7 +20,7 @@ EXAMPLE = """examples:
 def add(sub, parents) -> None:
     p = sub.add_parser("uncertainty", help=HELP, description=f"{HELP}; per crank angle the mean, SD and 2.5 and"
                        " 97.5 percentiles of every moment and power, and each input's share of the peak moments'"
-                       " variance.", epilog=EXAMPLE, parents=[parents["config"], parents["solver"], dask_parent()],
+                       " variance.", epilog=EXAMPLE, parents=[parents["config"], dask_parent()],
                        formatter_class=parents["formatter"])
     p.add_argument("--samples", type=int, default=1000, action=Once, help="Monte Carlo samples")
     p.add_argument("--seed", type=int, default=0, action=Once, help="seed of the random numbers")
@@ -32,8 +32,13 @@ def add(sub, parents) -> None:
     p.add_argument("--out", required=True, metavar="CSV", action=Once, help="one row per crank angle")
     p.add_argument("--figure", metavar="PNG", action=Once, help="the moments with their bands (default: beside --out)")
     # the reference by default: every sample is a new rider, which the reference solves without a
-    # model to build (3x faster here; the two agree to 1e-11 N·m)
-    p.set_defaults(run=run, solver="reference")
+    # model to build (3x faster here; the two agree to 1e-11 N·m). Its own option: a default set
+    # on the shared --solver would change every command's.
+    from ..solving import SOLVERS
+
+    p.add_argument("--solver", choices=list(SOLVERS), default="reference", action=Once,
+                   help="which solver (default: reference, no model to build for each new rider)")
+    p.set_defaults(run=run)
 
 
 def run(args) -> int:
