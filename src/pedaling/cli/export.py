@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import sys
-
 from ..sources import load_source
 from .options import Once, check_out, check_out_folder, config_from_args
+from .output import write_or_print
 
 URDF_HELP = "write the URDF of the open tree for a config"
 OSIM_HELP = "the model, motion and pedal loads as OpenSim files"
@@ -31,15 +30,10 @@ def add(sub, parents) -> None:
 
 def run_urdf(args) -> int:
     from ..pinocchio_solver.urdf import urdf_text
-    from ..writing import write_text_atomic
 
     check_out(args.out)
     text = urdf_text(config_from_args(args), for_export=True)
-    if args.out:
-        write_text_atomic(args.out, text)
-        print(f"wrote {args.out}")
-    else:
-        sys.stdout.write(text)
+    write_or_print(text, args.out)
     return 0
 
 

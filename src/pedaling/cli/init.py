@@ -8,6 +8,7 @@ from ..errors import PedalingError
 from ..summary import format_segments
 from ..template import config_template
 from .options import Once, check_out, config_from_args
+from .output import write_or_print
 
 HELP = "write an annotated config of every key, its unit and its value"
 EXAMPLE = """examples:
@@ -26,7 +27,6 @@ def add(sub, parents) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..writing import write_text_atomic
 
     check_out(args.out)
     if args.out and Path(args.out).exists():
@@ -35,9 +35,5 @@ def run(args) -> int:
     text = config_template(config)
     if args.config or args.sets:
         print(format_segments(config), file=sys.stderr if not args.out else sys.stdout)
-    if args.out:
-        write_text_atomic(args.out, text)
-        print(f"wrote {args.out}")
-    else:
-        sys.stdout.write(text)
+    write_or_print(text, args.out)
     return 0

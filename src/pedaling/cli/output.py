@@ -24,3 +24,16 @@ def write(table, path, what: str) -> None:
     else:
         table.write(path)
     print(f"wrote {path} ({what})")
+
+
+def write_or_print(text: str, path) -> None:
+    """Text to a file (atomically, and say so), or to standard output without one."""
+    import sys
+
+    from ..writing import write_text_atomic
+
+    if path:
+        write_text_atomic(path, text)
+        print(f"wrote {path}")
+    else:
+        sys.stdout.write(text)

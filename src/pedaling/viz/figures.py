@@ -86,6 +86,11 @@ def _finish(fig, axes, options: Options, out: Path, name: str, xlabel: str = "cr
     for ax in np.ravel(axes):
         if ax.get_subplotspec().is_last_row():
             ax.set_xlabel(xlabel)
+    return _save(fig, options, out, name)
+
+
+def _save(fig, options: Options, out: Path, name: str) -> list[Path]:
+    """The figure laid out and written in every format asked, fonts embedded as TrueType."""
     fig.tight_layout()
     paths = [out / f"{name}.{ext}" for ext in options.formats]
     with rc_context(SAVE_RC):
@@ -213,12 +218,7 @@ def pedal_clock(series, crank_length: float, options, out, every_deg: float = 15
         ax.set_title(f"{SIDE_WORDS[side]} foot on its pedal, every {every_deg:g}° ({1000 * metres_per_newton:g} mm per N)")
         ax.legend(fontsize=7)
         ax.grid(alpha=0.25)
-    fig.tight_layout()
-    paths = [out / f"pedal_clock.{ext}" for ext in options.formats]
-    with rc_context(SAVE_RC):
-        for path in paths:
-            fig.savefig(path, dpi=options.dpi)
-    return paths
+    return _save(fig, options, out, "pedal_clock")
 
 
 def all_figures(series: list[Series], crank_length: float, out: str | Path, options: Options | None = None,
