@@ -42,7 +42,7 @@ def test_a_profile_starting_anywhere_in_the_cycle_is_resampled_periodically(defa
     (np.arange(-10.0, 350.0, 10.0), "crank_angle_deg runs -10 to 340; expected one cycle in 0..360"),
     (np.arange(10.0, 371.0, 10.0), "crank_angle_deg runs 10 to 370; expected one cycle in 0..360"),
     (np.arange(0.0, 100.0, 10.0), "do not cover the cycle (largest gap 270°"),
-    (np.array([0.0, 90.0, 180.0]), "do not cover the cycle (largest gap 180°"),
+    (np.array([0.0, 90.0, 180.0, 270.0]), "do not cover the cycle (largest gap 90°"),
 ])
 def test_a_profile_outside_or_short_of_one_cycle_is_refused(default_config, tmp_path, angles, message):
     path = _write(tmp_path / "f.csv", angles, profile(angles))
@@ -79,8 +79,9 @@ def test_a_repeated_or_falling_angle_names_its_row_and_values(default_config, tm
     angles = np.arange(0.0, 360.0, 10.0)
     angles[5] = angles[4]
     path = _write(tmp_path / "f.csv", angles, profile(angles))
-    with pytest.raises(InputDataError, match=r"row 7: crank_angle_deg repeats \(40° after 40°\)"):
+    with pytest.raises(InputDataError) as info:
         pedal_forces_from_csv(path, constant_cadence(default_config), OFFSETS, "pedal")
+    assert str(info.value) == f"{path}: row 7: crank_angle_deg repeats (40° after 40°)"
 
 
 def test_the_platform_offset_turns_each_side_by_its_own_angle(default_config, tmp_path):
@@ -97,3 +98,62 @@ def test_the_platform_offset_turns_each_side_by_its_own_angle(default_config, tm
         phi = motion.q[:, col] - math.radians(20.0 if side == "R" else 35.0)
         np.testing.assert_allclose(got[:, 2 * k], 100 * np.cos(phi), rtol=0, atol=1e-9)
         np.testing.assert_allclose(got[:, 2 * k + 1], -100 * np.sin(phi), rtol=0, atol=1e-9)
+
+
+def test_thirty_degree_samples_need_the_periodic_spline(default_config, tmp_path):
+    """Every 30°: the periodic spline stays within 0.05 N of the function (measured 0.041 N);
+    a not-a-knot end condition leaves it by 0.19 N near the closing of the cycle."""
+    angles = np.arange(0.0, 360.0, 30.0)
+    path = _write(tmp_path / "f.csv", angles, profile(angles))
+    motion = constant_cadence(default_config)
+    got = pedal_forces_from_csv(path, motion, OFFSETS, "pedal")
+    np.testing.assert_allclose(got, profile(motion.crank_angle_deg), rtol=0, atol=0.05)
+
+
+@pytest.mark.parametrize("angles", [np.arange(0.0, 359.6, 0.5), np.append(np.arange(0.0, 360.0, 10.0), 360.0)])
+def test_a_profile_just_short_of_or_closing_at_360_is_one_cycle(default_config, tmp_path, angles):
+    values = profile(angles)
+    path = _write(tmp_path / "f.csv", angles, values)
+    got = pedal_forces_from_csv(path, constant_cadence(default_config), OFFSETS, "pedal")
+    assert np.isfinite(got).all()
+
+
+def test_a_profile_past_360_is_refused_even_by_half_a_degree(default_config, tmp_path):
+    angles = np.append(np.arange(0.0, 360.0, 10.0), 360.5)
+    path = _write(tmp_path / "f.csv", angles, profile(angles))
+    with pytest.raises(InputDataError, match="runs 0 to 360.5; expected one cycle"):
+        pedal_forces_from_csv(path, constant_cadence(default_config), OFFSETS, "pedal")
+
+
+@pytest.mark.parametrize("first,last,ok", [(200.0, 200.0 * (1 + 5e-6), False), (0.0, 5e-7, True)])
+def test_the_closing_row_tolerance_is_a_millionth_relative_and_absolute(default_config, tmp_path, first, last, ok):
+    angles = np.arange(0.0, 361.0, 10.0)
+    values = profile(angles)
+    values[0, 0], values[-1, 0] = first, last
+    values[-1, 1:] = values[0, 1:]
+    path = _write(tmp_path / "f.csv", angles, values)
+    motion = constant_cadence(default_config)
+    if ok:
+        pedal_forces_from_csv(path, motion, OFFSETS, "pedal")
+    else:
+        with pytest.raises(InputDataError, match="must repeat the first one"):
+            pedal_forces_from_csv(path, motion, OFFSETS, "pedal")
+
+
+def test_a_force_file_changed_on_disk_is_read_again(default_config, tmp_path):
+    import os
+
+    angles = np.arange(0.0, 360.0, 10.0)
+    path = tmp_path / "f.csv"
+    for k, scale in enumerate((1.0, 1.1)):  # fixed-width numbers: the same size, other values
+        np.savetxt(path, np.column_stack((angles, scale * profile(angles))), delimiter=",", header=HEADER,
+                   comments="", fmt="%+.8e")
+        if k == 0:
+            size = path.stat().st_size
+            first = pedal_forces_from_csv(path, constant_cadence(default_config), OFFSETS, "pedal")
+    assert path.stat().st_size == size
+    motion = constant_cadence(default_config)
+    stat = path.stat()
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))
+    second = pedal_forces_from_csv(path, motion, OFFSETS, "pedal")
+    assert not np.array_equal(first, second)

@@ -182,3 +182,37 @@ def test_cycle_sd_of_cycles_scaled_by_one_plus_a_tenth_k_is_known_in_closed_form
     np.testing.assert_allclose(table.mean["M_knee_R"][inner], (grid_shape * (1 + 0.1 * (n - 1) / 2))[inner], rtol=1e-12)
     np.testing.assert_allclose(table.sd["M_knee_R"][inner], (grid_shape * 0.1 * math.sqrt(n * (n + 1) / 12))[inner],
                                rtol=1e-9)
+
+
+def test_mean_sd_across_cycles_uses_ddof_1_skips_the_index_columns_and_is_0_for_one_cycle():
+    from pedaling.per_cycle import mean_sd
+    from pedaling.table import Table
+
+    table = Table({"cycle": np.array([0.0, 1.0, 2.0]), "start_s": np.array([0.0, 1.0, 2.0]),
+                   "x": np.array([1.0, 2.0, 6.0])})
+    stats = mean_sd(table)
+    assert set(stats) == {"x"}
+    assert stats["x"] == (3.0, pytest.approx(math.sqrt(7.0), rel=1e-15))  # deviations −2, −1, 3: 14 / 2
+    one = mean_sd(Table({"cycle": np.array([0.0]), "start_s": np.array([0.0]), "x": np.array([5.0])}))
+    assert one == {"x": (5.0, 0.0)}
+
+
+def test_the_per_cycle_summary_text_is_laid_out_as_documented():
+    from pedaling.summary import format_per_cycle
+    from pedaling.table import Table
+
+    columns = {"cycle": np.array([0.0, 1.0]), "start_s": np.array([0.0, 1.0]),
+               "cadence_rpm": np.array([30.0, 32.0]), "mean_crank_power_W": np.array([70.0, 72.0])}
+    for s in "RL":
+        for joint in ("hip", "knee", "ankle"):
+            columns[f"peak_extensor_{joint}_{s}_Nm"] = np.array([10.0, 12.0])
+            columns[f"peak_flexor_{joint}_{s}_Nm"] = np.array([-4.0, -6.0])
+            columns[f"positive_work_{joint}_{s}_J"] = np.array([3.0, 5.0])
+            columns[f"negative_work_{joint}_{s}_J"] = np.array([-1.0, -1.0])
+    lines = format_per_cycle(Table(columns)).splitlines()
+    sd = math.sqrt(2.0)
+    assert lines[0] == f"across 2 cycles (mean ± SD): cadence 31.0 ± {sd:.1f} rpm, mean crank power 71.0 ± {sd:.1f} W"
+    assert lines[1] == f"{'[N·m], work [J]':<16}{'peak extensor':>18}{'peak flexor':>18}{'positive work':>17}{'negative work':>17}"
+    assert lines[2] == f"{'hip_R':<16}{'11.00 ± 1.41':>18}{'-5.00 ± 1.41':>18}{'4.00 ± 1.41':>17}{'-1.00 ± 0.00':>17}"
+    assert len(lines) == 8 and lines[-1].startswith("ankle_L ")
+    assert format_per_cycle(Table({"cycle": np.array([])})) == "no complete revolution"

@@ -144,9 +144,9 @@ def _one_period(path: Path, angles: np.ndarray, values: np.ndarray):
             )
         angles, values = angles[:-1], values[:-1]
     gaps = np.diff(np.append(angles, angles[0] + 360.0))
-    if angles.size < 4 or gaps.max() > MAX_GAP_DEG:
+    if gaps.max() > MAX_GAP_DEG:  # so at least 12 samples
         raise InputDataError(
             f"{path}: the crank angles do not cover the cycle (largest gap {gaps.max():g}°,"
-            f" at most {MAX_GAP_DEG:g}° allowed, at least 4 samples)"
+            f" at most {MAX_GAP_DEG:g}° allowed)"
         )
     return angles, values
