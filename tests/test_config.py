@@ -165,3 +165,12 @@ def test_python_face_of_conventions(tmp_path):
 def test_config_from_dict_lays_a_table_over_the_default():
     config = config_from_dict({"bike": {"hip_height": 0.7}})
     assert config.bike.hip_height == 0.7 and config.bike.crank_length == load_config().bike.crank_length
+
+
+def test_the_conventions_muscles_and_c3d_tables_are_read_with_a_warning_that_they_do_nothing_yet(tmp_path):
+    path = _write(tmp_path, '[muscles]\nreserve_optimal_moment = 1.0\n[c3d]\nforward_axis = "+y"\n'
+                            '[c3d.markers]\nhip_R = "RGT"\n')
+    with pytest.warns(UserWarning, match=r"\[muscles\] is read, but this version of pedaling does not compute muscle"):
+        load_config(path)
+    with pytest.raises(ConfigError, match=r"\[c3d.markers\] unknown key 'hip_X'"):
+        load_config(_write(tmp_path, '[c3d.markers]\nhip_X = "RGT"\n', "bad.toml"))

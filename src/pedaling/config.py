@@ -221,6 +221,13 @@ def build(chain: Layers) -> Config:
     if not 0.0 <= gravity < 100.0:
         raise ConfigError(f"{r.where('environment', 'gravity')}: [environment] gravity = {gravity}:"
                           " expected 0 to 100 m/s²")
+    for table in _layers.NOT_YET:
+        if any(layer.user and table in layer.table for layer in chain.layers):
+            import warnings
+
+            warnings.warn(f"{r.where(table)}: [{table}] is read, but this version of pedaling does not"
+                          f" {'compute muscle forces' if table == 'muscles' else 'read C3D recordings'} yet: it has no effect",
+                          stacklevel=3)
     return Config(bike, legs["right"], legs["left"], motion, _pedal_forces(r), gravity, _trial(r),
                   rider, chain)
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .layers import SCHEMA
+from .layers import NOT_YET, SCHEMA
 
 KEY_HELP = {
     "bike": {"crank_length": ("m", "crank axis to pedal spindle (L1/2)"),
@@ -61,7 +61,7 @@ def config_template(config) -> str:
              "# A config needs only the keys that differ from the embedded default; --set TABLE.KEY=VALUE",
              "# changes one on the command line. Per side: [right.thigh], [left.foot], ... override a key."]
     for table, keys in SCHEMA.items():
-        if table in ("right", "left"):
+        if table in ("right", "left", *NOT_YET):
             continue
         help_table = KEY_HELP["segment"] if table in ("thigh", "shank", "foot") else KEY_HELP[table]
         lines += ["", f"[{table}]"]
