@@ -7,6 +7,7 @@ Columns are numpy arrays (text columns, such as a sweep's status, are object arr
 
 from __future__ import annotations
 
+import functools
 import re
 from pathlib import Path
 
@@ -25,6 +26,7 @@ _UNITS = (
 )
 
 
+@functools.lru_cache(maxsize=4096)
 def unit_of(name: str) -> str:
     """The SI unit of a column, from its name ('' where it has none: a fraction, a count)."""
     for pattern, unit in _UNITS:
