@@ -58,6 +58,10 @@ def test_a_sweep_on_a_real_scheduler_completes_every_row_when_a_worker_is_killed
     workers = [subprocess.Popen([str(DASK), "worker", address, "--nthreads", "1", "--no-dashboard",
                                  "--host", "127.0.0.1"], **quiet) for _ in range(2)]
     try:
+        from distributed import Client
+
+        with Client(address, timeout="30s") as client:  # both workers in before the sweep starts
+            client.wait_for_workers(2, timeout=60)
         out = tmp_path / "sweep.csv"
         sweep = subprocess.Popen(_sweep("--scheduler", address, "--out", str(out)), stdout=subprocess.PIPE,
                                  stderr=subprocess.PIPE, text=True)

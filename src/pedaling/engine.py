@@ -58,7 +58,9 @@ def map_as_completed(client, function, jobs, retries: int = RETRIES):
     before = _workers(client)
     futures = client.map(function, jobs, retries=retries, pure=False)
     try:
-        for _, result in as_completed(futures, with_results=True):
+        for k, (_, result) in enumerate(as_completed(futures, with_results=True)):
+            if k == 0:  # workers still joining when the run started count too
+                before |= _workers(client)
             yield result
     finally:
         client.cancel(futures)
