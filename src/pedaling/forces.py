@@ -27,15 +27,6 @@ DEFAULT_FORCES = data_path("park2022_pedal_forces.toml")
 MAX_GAP_DEG = 30.0  # a larger hole in the crank angles does not describe the cycle
 
 
-def fourier_series(coeffs: dict, angle) -> np.ndarray:
-    """a0 + Σ_k (a_k cos kθ + b_k sin kθ) at `angle` [rad]."""
-    angle = np.asarray(angle, dtype=float)
-    total = np.full_like(angle, coeffs["a0"])
-    for k, (a, b) in enumerate(zip(coeffs["a"], coeffs["b"]), start=1):
-        total += a * np.cos(k * angle) + b * np.sin(k * angle)
-    return total
-
-
 @functools.lru_cache(maxsize=1)
 def _default_series() -> dict:
     return tomllib.loads(DEFAULT_FORCES.read_text(encoding="utf-8"))
