@@ -46,7 +46,7 @@ def test_a_comparison_report_has_the_change_table(tmp_path):
 @needs_chromium
 def test_report_opened_from_disk_draws_its_scene_and_the_scene_moves(report, tmp_path):
     first = screenshot(report, tmp_path / "a.png", virtual_time_ms=2500, size=(1000, 900))
-    second = screenshot(report, tmp_path / "b.png", virtual_time_ms=2800, size=(1000, 900))
+    second = screenshot(report, tmp_path / "b.png", virtual_time_ms=4000, size=(1000, 900))  # 1.5 s later: 280° of crank
     right, left, arrows, rgb = _colour_masks(first)
     scene = (slice(150, 760), slice(0, 965))  # the iframe under the header
     assert right[scene].sum() > 3000 and left[scene].sum() > 1500, (right[scene].sum(), left[scene].sum())
