@@ -191,7 +191,7 @@ def main(argv=None) -> None:
             n = long_trial(path, args.trial_seconds)
             table_mb = n * len(pedaling.solve(config).names) * 8 / 2**20  # with the power columns
             start = time.perf_counter()
-            motion_t, forces_t = trial_motion(read_trial(path, config), config, path)
+            motion_t, forces_t, _ = trial_motion(read_trial(path, config), config, path)
             prep = time.perf_counter() - start
             print(f"long trial {n} samples: reading, filtering and differentiating {prep:.2f} s")
             for name in ("pinocchio", "reference"):

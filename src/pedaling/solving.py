@@ -150,11 +150,13 @@ def solve_in_chunks(run, motion: Motion, pedal_forces: np.ndarray, chunk: int = 
 class TrialResult:
     """A measured trial solved: `samples` (one row per sample, with its `cycle` and
     `crank_angle_cycle_deg`), `cycles` (mean and SD per grid angle across the complete
-    revolutions) and `per_cycle` (one row of metrics per revolution, per_cycle.py)."""
+    revolutions), `per_cycle` (one row of metrics per revolution, per_cycle.py) and `cutoff_hz`
+    (the low-pass its angles, and forces, went through [Hz])."""
 
     samples: Result
     cycles: CycleTable
     per_cycle: Table
+    cutoff_hz: float
 
     def __repr__(self) -> str:
         return f"TrialResult({len(self.samples)} samples, {self.cycles.count} cycles, solver={self.samples.solver!r})"
@@ -167,13 +169,13 @@ def solve_trial(config: Config | None, path: str | Path, solver: str = DEFAULT_S
     from .trial import read_trial, trial_motion
 
     config = config if config is not None else load_config()
-    motion, pedal_forces = trial_motion(read_trial(path, config), config, path)
+    motion, pedal_forces, cutoff = trial_motion(read_trial(path, config), config, path)
     samples = solve_in_chunks(make_solver(config, solver, threads), motion, pedal_forces, chunk, progress)
     samples = with_derived(samples, config)
     samples = samples.with_columns(cycle_columns(samples))
     plausibility.warn(plausibility.check_joint_angles(samples))
     revolutions = Revolutions(samples, config.motion.step_deg)
     return TrialResult(samples, cycle_table(samples, revolutions=revolutions),
-                       per_cycle_table(samples, revolutions=revolutions))
+                       per_cycle_table(samples, revolutions=revolutions), cutoff)
 
 

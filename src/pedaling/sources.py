@@ -13,7 +13,8 @@ from .result import Result
 class Source:
     """One condition: its `label`, `config`, the cycle `result` (a trial's cycle mean), `sd`
     (a trial's SD per column, else None), `cycles` (the trial's cycle count, else None) and
-    `trial` (its path), `per_cycle` (a trial's per-cycle table, else None)."""
+    `trial` (its path), `per_cycle` (a trial's per-cycle table, else None), `cutoff_hz` (its
+    low-pass)."""
 
     label: str
     config: Config
@@ -22,6 +23,7 @@ class Source:
     cycles: int | None = None
     trial: Path | None = None
     per_cycle: object = None
+    cutoff_hz: float | None = None
 
 
 def load_source(config: Config, trial: str | Path | None = None, solver: str = "pinocchio",
@@ -34,6 +36,6 @@ def load_source(config: Config, trial: str | Path | None = None, solver: str = "
     if trial is not None:
         solved = solve_trial(config, trial, solver, progress=progress)
         return Source(label or trial.stem, config, solved.cycles.mean_result(), solved.cycles.sd,
-                      solved.cycles.count, trial, getattr(solved, "per_cycle", None))
+                      solved.cycles.count, trial, solved.per_cycle, solved.cutoff_hz)
     name = label or (config.source.stem if config.source else "default")
     return Source(name, config, solve(config, solver, forces=forces))

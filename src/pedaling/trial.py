@@ -83,20 +83,14 @@ def _mean_cadence_rpm(path, t, crank_deg) -> float:
     return cadence
 
 
-def trial_cutoff_hz(columns: dict, config: Config, path="trial") -> float:
-    """The low-pass cutoff [Hz] this trial is filtered at (config's, or the cadence rule's)."""
-    if config.trial.cutoff_hz is not None:
-        return config.trial.cutoff_hz
-    cadence = _mean_cadence_rpm(path, columns["time_s"], columns["crank_angle_deg"])
-    return default_cutoff_hz(cadence)
-
-
 def trial_motion(columns: dict, config: Config, path: str | Path = "trial"):
-    """(Motion, pedal forces (N, 4) [N]) of a trial's columns, after the checks of the samples."""
+    """(Motion, pedal forces (N, 4) [N], the low-pass cutoff used [Hz]) of a trial's columns,
+    after the checks of the samples; the cutoff is [trial] cutoff_hz or the cadence rule's."""
     t = columns["time_s"]
     step = _check_time(path, t)
-    _mean_cadence_rpm(path, t, columns["crank_angle_deg"])
-    rate, cutoff = 1.0 / step, trial_cutoff_hz(columns, config, path)
+    cadence = _mean_cadence_rpm(path, t, columns["crank_angle_deg"])
+    cutoff = config.trial.cutoff_hz if config.trial.cutoff_hz is not None else default_cutoff_hz(cadence)
+    rate = 1.0 / step
     if cutoff / TWO_PASS_CORRECTION > NYQUIST_MARGIN * rate:
         raise InputDataError(f"{path}: sample rate {rate:.4g} Hz is too low for the filter cutoff"
                              f" {cutoff:g} Hz (needs more than {cutoff / TWO_PASS_CORRECTION / NYQUIST_MARGIN:.3g} Hz;"
@@ -128,7 +122,7 @@ def trial_motion(columns: dict, config: Config, path: str | Path = "trial"):
     forces = _global_forces(columns, q_raw, offsets, config)
     if config.trial.filter_forces:
         forces = lowpass(forces, rate, cutoff)
-    return motion, forces
+    return motion, forces, cutoff
 
 
 def _measured_foot_angle(columns, side, offset_deg):

@@ -49,14 +49,11 @@ def run(args) -> int:
 
 
 def _trial(args, config) -> int:
-    from ..trial import read_trial, trial_cutoff_hz
-
     with progress_bar("solving") as bar:
         trial = solve_trial(config, args.trial, args.solver, progress=bar)
     samples, cycles = trial.samples, trial.cycles
     duration = samples["time_s"][-1] - samples["time_s"][0]
-    cutoff = trial_cutoff_hz(read_trial(args.trial, config), config, args.trial)
-    print(inputs_line(config, args.solver, len(samples), trial=args.trial, cutoff_hz=cutoff))
+    print(inputs_line(config, args.solver, len(samples), trial=args.trial, cutoff_hz=trial.cutoff_hz))
     print(f"{len(samples)} samples over {duration:.2f} s, {cycles.describe()}")
     if args.verbose:
         print(format_segments(config))

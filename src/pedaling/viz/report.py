@@ -62,17 +62,11 @@ def _inputs(source) -> str:
              ("bike", f"crank {b.crank_length:g} m; hip {b.hip_setback:g} m behind and {b.hip_height:g} m above the crank axis")]
     if source.trial:
         lines.append(("trial", f"{source.trial} ({source.cycles} complete cycles), low-pass "
-                               f"{_cutoff(source):.3g} Hz"))
+                               f"{source.cutoff_hz:.3g} Hz"))
     rider = [[f"{name} {s}", seg.length, seg.mass, seg.com, seg.inertia] for s in ("R", "L")
              for name, seg in (("thigh", c.leg(s).thigh), ("shank", c.leg(s).shank), ("foot", c.leg(s).foot))]
     return ("<table>" + "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in lines)
             + "</table>" + html_table(["segment", "length [m]", "mass [kg]", "com [m]", "inertia [kg·m²]"], rider))
-
-
-def _cutoff(source) -> float:
-    from pedaling.trial import read_trial, trial_cutoff_hz
-
-    return trial_cutoff_hz(read_trial(source.trial, source.config), source.config, source.trial)
 
 
 def _summary(source) -> str:
