@@ -84,9 +84,8 @@ def test_any_rider_either_raises_a_pedaling_error_or_balances_power_in_both_solv
         return
     for name in a.names:
         assert np.isfinite(a[name]).all()
-        # knees up to full extension (condition numbers to 1e6) lose digits that the
-        # well-posed cross-checks keep: 1e3 x their tolerances here
-        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=1e3 * AGREEMENT[column_kind(name)][0], err_msg=name)
+        # the cross-check's own tolerances hold here too (measured: at most 0.03 of them)
+        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=AGREEMENT[column_kind(name)][0], err_msg=name)
     powers = joint_powers(a)
     peak = max(1.0, max(np.abs(p).max() for p in powers.values()))
     np.testing.assert_allclose(sum(powers.values()), energy_rate(Linkage.from_config(config), a),
