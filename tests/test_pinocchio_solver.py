@@ -146,6 +146,16 @@ def test_batched_rnea_gives_the_same_forces_on_one_thread_as_on_two(default_conf
         np.testing.assert_array_equal(one, two)
 
 
+def test_pedaling_threads_sets_the_default_thread_count_and_a_bad_value_is_an_error(default_config, monkeypatch):
+    pm = Solver(default_config).pm
+    monkeypatch.setenv("PEDALING_THREADS", "3")
+    assert BatchRNEA(pm.model, pm.reaction_model).threads == 3
+    assert BatchRNEA(pm.model, pm.reaction_model, threads=2).threads == 2  # an explicit count wins
+    monkeypatch.setenv("PEDALING_THREADS", "two")
+    with pytest.raises(pedaling.PedalingError, match="PEDALING_THREADS='two'"):
+        BatchRNEA(pm.model, pm.reaction_model)
+
+
 def test_model_has_nq_8_nv_7_and_joint_ids_found_by_name(default_config):
     pm = build(default_config)
     assert (pm.model.nq, pm.model.nv) == (8, 7)  # the continuous crank: (cos, sin)

@@ -17,6 +17,8 @@ import os
 import numpy as np
 import pinocchio as pin
 
+from ..errors import PedalingError
+
 
 def reaction_model(model: pin.Model) -> pin.Model:
     """`model` (gravity, joints, bodies) with a massless slider `<joint>_slider` at every
@@ -57,15 +59,27 @@ def _indices(model: pin.Model, augmented: pin.Model, size: str, start: str):
     return np.array(plain_idx), np.array(aug_idx)
 
 
+def _environment_threads() -> int:
+    """PEDALING_THREADS as a count (0 when unset)."""
+    text = os.environ.get("PEDALING_THREADS", "").strip()
+    if not text:
+        return 0
+    if not text.isdigit() or int(text) < 1:
+        raise PedalingError(f"PEDALING_THREADS={text!r} in the environment: give a whole number of threads, 1 or more")
+    return int(text)
+
+
 class BatchRNEA:
     """Generalized forces of `augmented` at the plain model's states, frame by frame in C++."""
 
     def __init__(self, model: pin.Model, augmented: pin.Model, threads: int | None = None):
-        """`threads`: rneaInParallel's threads (None: one per core). A process that runs beside
-        others on the cores (a sweep worker) passes 1, or the threads outnumber the cores
-        (measured: a 369-point sweep 3.7 s, against 1.8 s)."""
+        """`threads`: rneaInParallel's threads (None: the environment's PEDALING_THREADS, else one
+        per core). A process that runs beside others on the cores (a sweep worker) passes 1, or the
+        threads outnumber the cores (measured: a 369-point sweep 3.7 s, against 1.8 s). A process
+        forked after an OpenMP region ran (mutmut's workers) needs 1: libgomp's pool does not
+        survive a fork, and a child that asks it for two threads waits for ever."""
         self.augmented = augmented
-        self.threads = threads or os.cpu_count() or 1
+        self.threads = threads or _environment_threads() or os.cpu_count() or 1
         self.pool = pin.ModelPool(augmented, self.threads)
         self.q_index = _indices(model, augmented, "nq", "idx_q")
         self.v_index = _indices(model, augmented, "nv", "idx_v")
