@@ -167,10 +167,30 @@ def test_config_from_dict_lays_a_table_over_the_default():
     assert config.bike.hip_height == 0.7 and config.bike.crank_length == load_config().bike.crank_length
 
 
-def test_the_conventions_muscles_and_c3d_tables_are_read_with_a_warning_that_they_do_nothing_yet(tmp_path):
-    path = _write(tmp_path, '[muscles]\nreserve_optimal_moment = 1.0\n[c3d]\nforward_axis = "+y"\n'
-                            '[c3d.markers]\nhip_R = "RGT"\n')
+def test_the_conventions_muscles_table_is_read_with_a_warning_that_it_does_nothing_yet(tmp_path):
+    path = _write(tmp_path, '[muscles]\nreserve_optimal_moment = 1.0\n')
     with pytest.warns(UserWarning, match=r"\[muscles\] is read, but this version of pedaling does not compute muscle"):
         load_config(path)
-    with pytest.raises(ConfigError, match=r"\[c3d.markers\] unknown key 'hip_X'"):
-        load_config(_write(tmp_path, '[c3d.markers]\nhip_X = "RGT"\n', "bad.toml"))
+
+
+def test_the_c3d_table_is_read_into_axes_labels_and_offsets(tmp_path):
+    config = load_config(_write(tmp_path, '[c3d]\nforward_axis = "-y"\nup_axis = "+z"\nmax_gap_frames = 4\n'
+                                          '[c3d.markers]\nhip_R = "RGT"\n[c3d.offsets]\nhip_R = [0.01, -0.02]\n'
+                                          '[c3d.forces]\nFn_R = "RFN"\n'))
+    c3d = config.c3d
+    assert (c3d.forward, c3d.up, c3d.max_gap_frames) == ((1, -1), (2, 1), 4)
+    assert c3d.markers == {"hip_R": "RGT"} and c3d.offsets == {"hip_R": (0.01, -0.02)} and c3d.forces == {"Fn_R": "RFN"}
+
+
+@pytest.mark.parametrize("text, message", [
+    ('[c3d.markers]\nhip_X = "RGT"\n', r"\[c3d.markers\] unknown key 'hip_X'"),
+    ('[c3d]\nup_axis = "z"\n', r"\[c3d\] up_axis = 'z': expected a signed lab axis"),
+    ('[c3d]\nforward_axis = "+z"\n', r"forward_axis and up_axis name the same lab axis"),
+    ('[c3d]\nmax_gap_frames = 2.5\n', r"max_gap_frames = 2.5: expected a whole number"),
+    ('[c3d.offsets]\nhip_R = [0, -20]\n', r"more than 0.3 m"),
+    ('[c3d.forces]\nFx_R = "a"\nFn_L = "b"\n', r"mixes global"),
+    ('[c3d.calibration]\nFx_R = 0\n', r"expected N per channel unit"),
+])
+def test_a_wrong_c3d_value_is_an_error_naming_file_table_and_key(tmp_path, text, message):
+    with pytest.raises(ConfigError, match=r"bad.toml: .*" + message):
+        load_config(_write(tmp_path, text, "bad.toml"))

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from . import layers as _layers
 from .anthropometry import rider_segments
+from .c3d_settings import C3DSettings, c3d_settings
 from .data import data_path
 from .errors import ConfigError
 from .layers import Layers
@@ -127,6 +128,7 @@ class Config:
     gravity: float = 9.81  # [m/s²]
     trial: TrialSettings = field(default_factory=TrialSettings)
     rider: Rider = field(default_factory=Rider)
+    c3d: C3DSettings = field(default_factory=C3DSettings)
     layers: Layers = field(default_factory=Layers, compare=False, repr=False)
 
     @property
@@ -226,10 +228,10 @@ def build(chain: Layers) -> Config:
             import warnings
 
             warnings.warn(f"{r.where(table)}: [{table}] is read, but this version of pedaling does not"
-                          f" {'compute muscle forces' if table == 'muscles' else 'read C3D recordings'} yet: it has no effect",
+                          " compute muscle forces yet: it has no effect",
                           stacklevel=3)
     return Config(bike, legs["right"], legs["left"], motion, _pedal_forces(r), gravity, _trial(r),
-                  rider, chain)
+                  rider, c3d_settings(r), chain)
 
 
 def _pedal_forces(r) -> PedalForceSettings:

@@ -13,6 +13,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .c3d_settings import SCHEMA as C3D_SCHEMA
 from .errors import ConfigError
 
 _SEGMENT = ("length", "mass", "com", "inertia")
@@ -33,15 +34,12 @@ SCHEMA = {
     "environment": ("gravity",),
     "trial": {"cutoff_hz": None, "filter_forces": None, "pedal_offset_deg": None, "file": None,
               "columns": _TRIAL_COLUMNS},
-    # CONVENTIONS tables of features this version does not compute yet: read and checked by name,
-    # a warning says they have no effect (config.py)
+    # a CONVENTIONS table of a feature this version does not compute yet: read and checked by name,
+    # a warning says it has no effect (config.py)
     "muscles": ("reserve_optimal_moment", "passive", "capacity"),
-    "c3d": {"forward_axis": None, "up_axis": None,
-            "markers": tuple(f"{m}_{s}" for s in "RL" for m in ("hip", "knee", "ankle", "spindle", "pedal_heel", "pedal_toe"))
-            + ("crank_axis",),
-            "forces": ("Fx_R", "Fy_R", "Fx_L", "Fy_L", "Fn_R", "Ft_R", "Fn_L", "Ft_L")},
+    "c3d": C3D_SCHEMA,
 }
-NOT_YET = ("muscles", "c3d")
+NOT_YET = ("muscles",)
 MAX_EXTENDS = 16  # deeper chains are surely a cycle
 
 

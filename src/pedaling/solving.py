@@ -164,16 +164,18 @@ class TrialResult:
 
 def solve_trial(config: Config | None, path: str | Path, solver: str = DEFAULT_SOLVER, *,
                 chunk: int = CHUNK_FRAMES, progress=None, threads: int | None = None) -> TrialResult:
-    """Solve a measured trial (trial.py) sample by sample, in chunks of `chunk` samples so that
+    """Solve a measured trial (trial.py; a CSV, or a C3D recording mapped by [c3d]) sample by sample, in chunks of `chunk` samples so that
     the working memory stays bounded; `progress(done, total)` is called after each chunk."""
+    from .markers import knee_error_lines, knee_marker_errors
     from .trial import read_trial, trial_motion
 
     config = config if config is not None else load_config()
-    motion, pedal_forces, cutoff = trial_motion(read_trial(path, config), config, path)
+    columns = read_trial(path, config)
+    motion, pedal_forces, cutoff = trial_motion(columns, config, path)
     samples = solve_in_chunks(make_solver(config, solver, threads), motion, pedal_forces, chunk, progress)
-    samples = with_derived(samples, config)
+    samples = with_derived(samples, config).with_columns(knee_marker_errors(columns, samples, config))
     samples = samples.with_columns(cycle_columns(samples))
-    plausibility.warn(plausibility.check_joint_angles(samples))
+    plausibility.warn(plausibility.check_joint_angles(samples) + knee_error_lines(samples)[1])
     revolutions = Revolutions(samples, config.motion.step_deg)
     return TrialResult(samples, cycle_table(samples, revolutions=revolutions),
                        per_cycle_table(samples, revolutions=revolutions), cutoff)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .c3d_settings import EXAMPLE as C3D_EXAMPLE
 from .layers import NOT_YET, SCHEMA
 
 KEY_HELP = {
@@ -62,6 +63,10 @@ def config_template(config) -> str:
              "# changes one on the command line. Per side: [right.thigh], [left.foot], ... override a key."]
     for table, keys in SCHEMA.items():
         if table in ("right", "left", *NOT_YET):
+            continue
+        if table == "c3d":
+            lines += ["", "# A C3D recording's map (pedaling solve --c3d), keys as in this example:"]
+            lines += [f"# {line}".rstrip() for line in C3D_EXAMPLE.splitlines()]
             continue
         help_table = KEY_HELP["segment"] if table in ("thigh", "shank", "foot") else KEY_HELP[table]
         lines += ["", f"[{table}]"]

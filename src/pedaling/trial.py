@@ -47,7 +47,12 @@ def default_cutoff_hz(cadence_rpm: float) -> float:
 
 
 def read_trial(path: str | Path, config: Config) -> dict[str, np.ndarray]:
-    """The trial's columns by standard name (see the module doc), every cell checked."""
+    """The trial's columns by standard name (see the module doc), every cell checked; a `.c3d`
+    file is read through the config's [c3d] map (c3d_trial.py)."""
+    if Path(path).suffix.lower() == ".c3d":
+        from .c3d_trial import c3d_columns
+
+        return c3d_columns(path, config)
     return read_columns(path, ["time_s", "crank_angle_deg"], [FORCE_COLUMNS, PEDAL_FRAME_COLUMNS],
                         optional=[(f"foot_angle_{s}_deg", f"pedal_angle_{s}_deg") for s in SIDES],
                         rename=config.trial.columns)

@@ -13,10 +13,10 @@ import warnings
 
 from .. import __version__
 from ..errors import PedalingError
-from . import batch, compare, export, figures, fit, init, report, solve, sweep, uncertainty, view
-from .options import config_parent, cycle_parent, solver_parent, trial_parent
+from . import batch, calibrate, compare, export, figures, fit, init, report, solve, sweep, uncertainty, view
+from .options import config_parent, cycle_parent, merge_c3d, solver_parent, trial_parent
 
-COMMANDS = (solve, compare, view, sweep, fit, uncertainty, batch, figures, report, export, init)
+COMMANDS = (solve, compare, view, sweep, fit, uncertainty, batch, figures, report, export, init, calibrate)
 
 
 class Parser(argparse.ArgumentParser):
@@ -47,6 +47,7 @@ def main(argv=None) -> int:
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning
             args = build_parser().parse_args(argv)
+            merge_c3d(args)
             return args.run(args)
     except PedalingError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -70,7 +70,8 @@ def add(sub, parents) -> None:
     p = sub.add_parser("compare-trials", help=COMPARE_HELP, description=f"{COMPARE_HELP}.",
                        epilog=COMPARE_EXAMPLE, parents=[parents["solver"], figure], formatter_class=parents["formatter"])
     p.add_argument("conditions", nargs="+", type=Path, metavar="CONDITION",
-                   help="a config TOML (its periodic solution, or the trial its [trial] file names) or a trial CSV")
+                   help="a config TOML (its periodic solution, or the trial its [trial] file names)"
+                        " or a trial (CSV, or C3D mapped by the config's [c3d])")
     p.add_argument("--config", action="append", type=Path, default=[], metavar="TOML",
                    help="the rider's config: once for all conditions, or once per condition, in order")
     p.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE", dest="sets",
@@ -108,7 +109,7 @@ def conditions(args, minimum: int = 2) -> list:
         raise PedalingError("compare-trials needs two or more conditions")
     out = []
     for k, item in enumerate(args.conditions):
-        is_trial = item is not None and item.suffix.lower() == ".csv"
+        is_trial = item is not None and item.suffix.lower() in (".csv", ".c3d")
         config_path = Path(args.config[k if len(args.config) == n else 0]) if args.config else None
         config = load_config(config_path if is_trial or item is None else item, args.sets)
         label = args.labels[k] if args.labels else (item or config_path or Path("default")).stem

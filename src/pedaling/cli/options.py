@@ -57,7 +57,21 @@ def trial_parent() -> argparse.ArgumentParser:
     p.add_argument("--trial", type=Path, action=Once, metavar="CSV",
                    help="a measured trial (time series of crank angle and pedal forces) instead of the"
                         " periodic cycle")
+    p.add_argument("--c3d", type=Path, action=Once, metavar="C3D",
+                   help="a lab recording (markers and pedal-force channels) as the trial, mapped by the config's [c3d]")
     return p
+
+
+def merge_c3d(args) -> None:
+    """--c3d is the trial, read through the config's [c3d] map: it goes to args.trial."""
+    c3d = getattr(args, "c3d", None)
+    if c3d is None:
+        return
+    if getattr(args, "trial", None) is not None:
+        raise PedalingError("--c3d and --trial both given: a command takes one trial")
+    if c3d.suffix.lower() != ".c3d":
+        raise PedalingError(f"--c3d {c3d}: expected a .c3d file (a trial CSV goes with --trial)")
+    args.trial = c3d
 
 
 def config_from_args(args):

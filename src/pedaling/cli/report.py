@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..errors import PedalingError
 from .figures import conditions
 from .options import Once, check_out
@@ -21,7 +23,8 @@ def add(sub, parents) -> None:
                    help="the rider's config: once for all conditions, or once per condition, in order")
     p.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE", dest="sets",
                    help="change one config key in every condition (repeatable)")
-    p.add_argument("--trial", action=Once, metavar="CSV", help="a measured trial as the (first) condition")
+    p.add_argument("--trial", type=Path, action=Once, metavar="CSV", help="a measured trial as the (first) condition")
+    p.add_argument("--c3d", type=Path, action=Once, metavar="C3D", help="a lab recording, mapped by [c3d], as the (first) condition")
     p.add_argument("--compare", nargs="+", default=[], metavar="CONDITION",
                    help="more conditions after the first: configs or trial CSVs")
     p.add_argument("--labels", nargs="+", metavar="LABEL", help="one label per condition (default: file names)")
@@ -31,8 +34,6 @@ def add(sub, parents) -> None:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
     from ..viz.report import report_html
     from ..writing import write_text_atomic
 

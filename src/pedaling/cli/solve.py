@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..errors import PedalingError
+from ..markers import knee_error_lines
 from ..solving import solve, solve_trial
 from ..summary import format_metrics, format_per_cycle, format_segments, format_summary, inputs_line
 from .options import check_out, config_from_args
@@ -13,7 +14,8 @@ EXAMPLE = """examples:
   pedaling solve                                  # the embedded default case, summary only
   pedaling solve --set bike.hip_height=0.69 --out result.csv
   pedaling solve --config rider.toml --forces forces.csv --cadence 90
-  pedaling solve --trial trial.csv --out samples.csv --cycles-out cycles.csv"""
+  pedaling solve --trial trial.csv --out samples.csv --cycles-out cycles.csv
+  pedaling solve --c3d session.c3d --config rider.toml --out samples.csv"""
 
 
 def add(sub, parents) -> None:
@@ -55,6 +57,8 @@ def _trial(args, config) -> int:
     duration = samples["time_s"][-1] - samples["time_s"][0]
     print(inputs_line(config, args.solver, len(samples), trial=args.trial, cutoff_hz=trial.cutoff_hz))
     print(f"{len(samples)} samples over {duration:.2f} s, {cycles.describe()}")
+    for line in knee_error_lines(samples)[0]:
+        print(line)
     if args.verbose:
         print(format_segments(config))
     print("cycle mean:")

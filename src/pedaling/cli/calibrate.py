@@ -1,0 +1,41 @@
+"""`pedaling calibrate`: the rider and bike measured from a C3D recording, as a layered config."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import PedalingError
+from .options import Once, check_out, config_from_args
+
+HELP = "measure the rider's segments, hip position and crank from a C3D recording's markers"
+EXAMPLE = """examples:
+  pedaling calibrate --config lab.toml --c3d static_and_pedalling.c3d --mass 72 --out rider.toml
+  pedaling solve --config rider.toml --c3d session.c3d        # rider.toml extends lab.toml"""
+
+
+def add(sub, parents) -> None:
+    p = sub.add_parser("calibrate", help=HELP, description=f"{HELP}; writes a config that extends --config"
+                       " (the one holding the [c3d] map).", epilog=EXAMPLE, parents=[parents["config"]],
+                       formatter_class=parents["formatter"])
+    p.add_argument("--c3d", type=Path, required=True, action=Once, metavar="C3D", help="the recording")
+    p.add_argument("--mass", type=float, action=Once, metavar="KG", help="body mass [kg] (default: [rider] mass)")
+    p.add_argument("--out", type=Path, required=True, action=Once, metavar="TOML",
+                   help="the rider config to write; an existing file is not overwritten")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..calibrate import calibrated_toml
+    from ..writing import write_text_atomic
+
+    check_out(args.out)
+    if args.out.exists():
+        raise PedalingError(f"{args.out}: exists; pedaling calibrate does not overwrite a config")
+    config = config_from_args(args)
+    text, measures = calibrated_toml(config, args.c3d, args.out, args.mass)
+    print(f"measured from {args.c3d} (medians; the spread is the 5th-95th percentile range):")
+    for m in measures:
+        print("  " + m.line())
+    write_text_atomic(args.out, text)
+    print(f"wrote {args.out}")
+    return 0

@@ -1,0 +1,231 @@
+"""C3D recordings: written with ezc3d from a solved case (lab_recording.py), read back through the
+[c3d] map, calibrated, solved by both solvers, and broken in the ways lab files break."""
+
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+import pedaling
+from pedaling.calibrate import calibrated_toml, measure
+from pedaling.cli import main
+from pedaling.config import config_from_dict
+from pedaling.errors import InputDataError
+from pedaling.plausibility import PlausibilityWarning
+
+from lab_recording import LABELS, LabRecording, c3d_table
+from test_pinocchio_solver import AGREEMENT, column_kind
+
+pytest.importorskip("ezc3d")
+
+
+@pytest.fixture(scope="module")
+def truth():
+    return pedaling.load_config().with_values({"motion.cadence_rpm": 60.0, "pedal_forces.cadence_rpm": 60.0})
+
+
+@pytest.fixture(scope="module")
+def lab(truth, tmp_path_factory):
+    """A recording with 1 mm marker noise, pedal markers 2° crooked, a 5-frame knee gap; its C3D
+    (Z up, Y forward), the same in Y up, X forward, and the CSV of what the markers recorded."""
+    folder = tmp_path_factory.mktemp("lab")
+    rec = LabRecording(truth, gaps={"knee_R": (120, 5)})
+    rec.write_c3d(folder / "zup.c3d", forward="+y", up="+z")
+    rec.write_c3d(folder / "yup.c3d", forward="+x", up="+y")
+    rec.write_csv(folder / "recorded.csv", recorded=True)
+    return rec, folder
+
+
+def _mapped(config, forward="+y", up="+z", **values):
+    """`config` with the recordings' [c3d] map (and `values`)."""
+    table = c3d_table(forward, up)
+    mapped = config.with_values({f"c3d.{k}": v for k, v in table.items() if not isinstance(v, dict)}, "c3d map")
+    for name in ("markers", "forces", "calibration"):
+        mapped = mapped.with_values({f"c3d.{name}.{k}": v for k, v in table[name].items()}, "c3d map")
+    return mapped.with_values(values, "test") if values else mapped
+
+
+def _calibrated(truth, lab):
+    """The truth's inertias with the pedal offsets the markers give (they absorb the crooked markers)."""
+    rec, folder = lab
+    measured = {m.name: m.value for m in measure(_mapped(truth), folder / "zup.c3d")}
+    return _mapped(truth, **{f"{w}.foot.pedal_offset_deg": measured[f"{s}.foot.pedal_offset_deg"]
+                             for s, w in (("R", "right"), ("L", "left"))})
+
+
+def test_calibration_recovers_segment_lengths_hip_crank_and_the_crooked_pedal_markers(truth, lab):
+    rec, folder = lab
+    measured = {m.name: m for m in measure(_mapped(truth), folder / "zup.c3d")}
+    for s in "RL":
+        leg = truth.leg(s)
+        for segment in ("thigh", "shank", "foot"):
+            np.testing.assert_allclose(measured[f"{s}.{segment}.length"].value, getattr(leg, segment).length, rtol=0, atol=2e-3)
+        # the markers stand 2° off the platform: the offset measured is the true one less 2°
+        np.testing.assert_allclose(measured[f"{s}.foot.pedal_offset_deg"].value, leg.pedal_offset_deg - 2.0, rtol=0, atol=0.3)
+        assert 2e-3 < measured[f"{s}.thigh.length"].spread < 10e-3  # 1 mm noise on two markers spreads a distance by mm
+    for key in ("hip_height", "hip_setback", "crank_length"):
+        np.testing.assert_allclose(measured[f"bike.{key}"].value, getattr(truth.bike, key), rtol=0, atol=2e-3)
+
+
+def test_calibrate_command_writes_a_layered_config_that_extends_the_lab_config(truth, lab, tmp_path, capsys):
+    rec, folder = lab
+    base = tmp_path / "lab.toml"
+    table = c3d_table()
+    base.write_text('[c3d]\nforward_axis = "+y"\nup_axis = "+z"\n'
+                    + "[c3d.markers]\n" + "".join(f'{k} = "{v}"\n' for k, v in table["markers"].items())
+                    + "[c3d.forces]\n" + "".join(f'{k} = "{v}"\n' for k, v in table["forces"].items())
+                    + "[c3d.calibration]\n" + "".join(f"{k} = {v}\n" for k, v in table["calibration"].items()))
+    out = tmp_path / "rider.toml"
+    assert main(["calibrate", "--config", str(base), "--c3d", str(folder / "zup.c3d"), "--mass", "72", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "R.thigh.length" in printed and "mm over the recording" in printed
+    text = out.read_text()
+    assert 'extends = "lab.toml"' in text
+    rider = pedaling.load_config(out)
+    np.testing.assert_allclose(rider.right.shank.length, truth.right.shank.length, rtol=0, atol=2e-3)
+    np.testing.assert_allclose(rider.right.thigh.mass, 0.1416 * 72, rtol=1e-9)  # de Leva's male thigh, 14.16 %
+    assert rider.c3d.markers == table["markers"]  # the map comes through extends
+    assert main(["calibrate", "--config", str(base), "--c3d", str(folder / "zup.c3d"), "--mass", "72", "--out", str(out)]) == 2
+    assert "does not overwrite" in capsys.readouterr().err
+    assert out.read_text() == text
+
+
+def test_c3d_trial_gives_the_moments_of_the_csv_trial_of_the_same_recorded_data(truth, lab):
+    rec, folder = lab
+    config = _calibrated(truth, lab)
+    with pytest.warns(PlausibilityWarning, match=r"marker RKNE \(knee_R\): filled 5 frames at 0.600-0.620 s"):
+        c3d = pedaling.solve_trial(config, folder / "zup.c3d", "reference").samples
+    csv = pedaling.solve_trial(config, folder / "recorded.csv", "reference").samples
+    assert len(c3d) == len(csv) == len(rec.t)
+    for name in ("M_crank", "M_hip_R", "M_knee_R", "M_ankle_R", "M_hip_L", "M_knee_L", "M_ankle_L"):
+        # measured: at most 1.1e-3 N·m (M_hip_L), from the forces' anti-alias filter and float32 storage
+        np.testing.assert_allclose(c3d[name], csv[name], rtol=0, atol=0.01, err_msg=name)
+    # C3D stores float32 millimetres (7 digits): measured 1.4e-5°
+    np.testing.assert_allclose(c3d["crank_angle_deg"], csv["crank_angle_deg"], rtol=0, atol=1e-4)
+
+
+def test_z_up_y_forward_and_y_up_x_forward_recordings_give_the_same_result(truth, lab):
+    rec, folder = lab
+    config = _calibrated(truth, lab)
+    a = pedaling.solve_trial(config, folder / "zup.c3d", "reference").samples
+    b = pedaling.solve_trial(_calibrated(truth, lab).with_values({"c3d.forward_axis": "+x", "c3d.up_axis": "+y"}),
+                             folder / "yup.c3d", "reference").samples
+    for name in ("M_hip_R", "M_knee_L", "knee_marker_error_R_m", "theta5"):
+        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=1e-12, err_msg=name)  # measured: identical
+
+
+def test_both_solvers_agree_on_a_c3d_trial(truth, lab):
+    rec, folder = lab
+    config = _calibrated(truth, lab)
+    a = pedaling.solve_trial(config, folder / "zup.c3d", "reference").samples
+    b = pedaling.solve_trial(config, folder / "zup.c3d", "pinocchio").samples
+    for name in ("M_crank", "M_hip_R", "M_knee_R", "M_ankle_L", "Rx_knee_R", "theta7"):
+        np.testing.assert_allclose(b[name], a[name], rtol=0, atol=AGREEMENT[column_kind(name)][0], err_msg=name)
+
+
+def test_knee_marker_error_is_the_marker_noise_and_vanishes_without_it(truth, lab, tmp_path):
+    rec, folder = lab
+    samples = pedaling.solve_trial(_calibrated(truth, lab), folder / "zup.c3d", "reference").samples
+    for s in "RL":
+        rms = math.sqrt(np.mean(samples[f"knee_marker_error_{s}_m"] ** 2))
+        # 1 mm per axis is 1.41 mm in the plane; the model's knee, from the filtered noisy angles,
+        # adds its own (measured 2.07 and 2.19 mm in all)
+        assert math.sqrt(2) * 1e-3 < rms < 2 * math.sqrt(2) * 1e-3, (s, rms)
+    clean = LabRecording(truth, noise_m=0.0, pedal_marker_error_deg=0.0)
+    clean.write_c3d(tmp_path / "clean.c3d")
+    samples = pedaling.solve_trial(_mapped(truth), tmp_path / "clean.c3d", "reference").samples
+    assert samples["knee_marker_error_R_m"].max() < 2e-4  # measured 1.1e-4 m largest, 1.1e-5 m RMS
+
+
+def test_a_knee_marker_far_from_the_model_knee_is_a_warning_with_rms_and_largest(truth, lab, tmp_path, capsys):
+    rec, folder = lab
+    config = _calibrated(truth, lab).with_values({"right.thigh.length": truth.right.thigh.length + 0.03,
+                                                   "right.shank.length": truth.right.shank.length - 0.03})
+    with pytest.warns(PlausibilityWarning, match=r"the R knee marker is \d+\.\d mm RMS from the model's knee \(over 15 mm\)"):
+        pedaling.solve_trial(config, folder / "zup.c3d", "reference")
+
+
+def test_solve_command_takes_c3d_and_prints_the_knee_marker_fit(truth, lab, tmp_path, capsys):
+    rec, folder = lab
+    config = tmp_path / "rider.toml"
+    text, _ = calibrated_toml(_mapped(truth), folder / "zup.c3d", config, 70.0)
+    table = c3d_table()
+    config.write_text(text + '\n[c3d]\nforward_axis = "+y"\nup_axis = "+z"\n'
+                      + "[c3d.markers]\n" + "".join(f'{k} = "{v}"\n' for k, v in table["markers"].items())
+                      + "[c3d.forces]\n" + "".join(f'{k} = "{v}"\n' for k, v in table["forces"].items())
+                      + "[c3d.calibration]\n" + "".join(f"{k} = {v}\n" for k, v in table["calibration"].items()))
+    out = tmp_path / "samples.csv"
+    assert main(["solve", "--config", str(config), "--c3d", str(folder / "zup.c3d"), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "knee marker to model knee, R: RMS" in printed and "knee marker to model knee, L: RMS" in printed
+    header = out.read_text().splitlines()[0].split(",")
+    assert "knee_marker_error_R_m" in header and "M_knee_R" in header
+    assert main(["solve", "--c3d", str(folder / "zup.c3d"), "--trial", str(folder / "recorded.csv")]) == 2
+    assert "--c3d and --trial both given" in capsys.readouterr().err
+
+
+def test_a_40_frame_gap_is_an_error_naming_the_marker_and_its_span(truth, tmp_path):
+    rec = LabRecording(truth, gaps={"pedal_toe_L": (200, 40)})
+    rec.write_c3d(tmp_path / "gap.c3d")
+    with pytest.raises(InputDataError, match=r"gap.c3d: marker LPT \(pedal_toe_L\) has a gap of 40 frames at"
+                                             r" 1.000-1.195 s \(frames 200-239\), longer than \[c3d\] max_gap_frames = 10"):
+        pedaling.solve_trial(_mapped(truth), tmp_path / "gap.c3d", "reference")
+    filled = pedaling.solve_trial(_mapped(truth, **{"c3d.max_gap_frames": 40}), tmp_path / "gap.c3d", "reference")
+    assert np.isfinite(filled.samples["M_ankle_L"]).all()
+
+
+def test_a_gap_at_the_start_is_an_error_that_says_to_trim(truth, tmp_path):
+    rec = LabRecording(truth, gaps={"spindle_R": (0, 3)})
+    rec.write_c3d(tmp_path / "start.c3d")
+    with pytest.raises(InputDataError, match=r"marker RPED \(spindle_R\) is missing at the start of the recording"):
+        pedaling.solve_trial(_mapped(truth), tmp_path / "start.c3d", "reference")
+
+
+def test_a_missing_label_lists_the_file_labels_and_the_closest(truth, lab):
+    rec, folder = lab
+    config = _mapped(truth, **{"c3d.markers.knee_R": "RKNEE"})
+    with pytest.raises(InputDataError, match=r"no marker labelled 'RKNEE' \(\[c3d.markers\] knee_R\) \(did you mean"
+                                             r" 'RKNE'\?\); the file has: " + ", ".join(LABELS.values())):
+        pedaling.solve_trial(config, folder / "zup.c3d", "reference")
+    config = _mapped(truth, **{"c3d.forces.Fx_R": "RPedFz"})
+    with pytest.raises(InputDataError, match=r"no analog channel labelled 'RPedFz'.*did you mean 'RPedF[xy]'"):
+        pedaling.solve_trial(config, folder / "zup.c3d", "reference")
+
+
+def test_force_channels_in_millivolts_need_a_calibration_and_get_it_applied(truth, lab):
+    rec, folder = lab
+    table = c3d_table()
+    config = config_from_dict({"c3d": {k: v for k, v in table.items() if k != "calibration"}})
+    with pytest.raises(InputDataError, match=r"analog channel 'RPedFx' \(\[c3d.forces\] Fx_R\) is in 'mV': give"
+                                             r" \[c3d.calibration\] Fx_R = N per mV"):
+        pedaling.solve_trial(config, folder / "zup.c3d", "reference")
+
+
+@pytest.mark.parametrize("clip, message", [
+    (lambda f: np.maximum(f, np.array([-1e9, -1e9, -1e9, -200.0])), r"force channel 'LPedFy' \(Fy_L\) sits at its extreme -200 N for 0.2"),
+    (lambda f: f * np.array([0.0, 1.0, 1.0, 1.0]), r"force channel 'RPedFx' \(Fx_R\) is flat at \S+ N for 3.3 s from t = 0.000 s"),
+])
+def test_a_saturated_or_flat_force_channel_is_a_warning_with_its_span(truth, tmp_path, monkeypatch, clip, message):
+    rec = LabRecording(truth)
+    forces = rec.forces_at
+    monkeypatch.setattr(rec, "forces_at", lambda t: clip(forces(t)))
+    rec.write_c3d(tmp_path / "sat.c3d")
+    with pytest.warns(PlausibilityWarning, match=message):
+        pedaling.solve_trial(_mapped(truth), tmp_path / "sat.c3d", "reference")
+
+
+def test_a_c3d_file_that_is_not_one_is_a_one_line_error(truth, tmp_path, capsys):
+    bad = tmp_path / "broken.c3d"
+    bad.write_bytes(b"not a c3d file at all" * 10)
+    with pytest.raises(InputDataError, match=r"broken.c3d: not a readable C3D file"):
+        pedaling.solve_trial(_mapped(truth), bad, "reference")
+    assert main(["solve", "--c3d", str(tmp_path / "absent.c3d")]) == 2
+    assert "absent.c3d: C3D file not found" in capsys.readouterr().err
+
+
+def test_the_rider_file_from_calibrate_reads_as_toml_with_units(truth, lab, tmp_path):
+    rec, folder = lab
+    text, _ = calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml", 70.0)
+    table = tomllib.loads(text)
+    assert set(table["right"]) == {"thigh", "shank", "foot"} and "pedal_offset_deg" in table["left"]["foot"]
