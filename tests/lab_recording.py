@@ -43,6 +43,8 @@ class LabRecording:
     pedal_marker_error_deg: float = 2.0
     seed: int = 7
     gaps: dict = field(default_factory=dict)  # key: (first frame, frames)
+    angle_channels: bool = False  # also record an encoder (q1, deg, 0-360) and pedal-angle channels [deg]
+    marker_shift: dict = field(default_factory=dict)  # key: (forward, up) [m] of a marker off its joint
 
     def __post_init__(self):
         self.t = np.arange(0.0, self.seconds, 1.0 / self.point_rate)
@@ -115,7 +117,7 @@ class LabRecording:
         f_axis, u_axis = "xyz".index(forward[1]), "xyz".index(up[1])
         lateral = 3 - f_axis - u_axis
         for k, key in enumerate(keys):
-            p = self.points[key] + CRANK_AXIS_IN_LAB[:2]
+            p = self.points[key] + CRANK_AXIS_IN_LAB[:2] + np.array(self.marker_shift.get(key, (0.0, 0.0)))
             noisy = np.column_stack((p, np.full(len(p), CRANK_AXIS_IN_LAB[2]))) + rng.normal(0.0, self.noise_m, (len(p), 3))
             lab[f_axis, k] = (1 if forward[0] == "+" else -1) * noisy[:, 0]
             lab[u_axis, k] = (1 if up[0] == "+" else -1) * noisy[:, 1]
@@ -133,12 +135,21 @@ class LabRecording:
         c3d["data"]["points"] = points
         ratio = int(round(self.analog_rate / self.point_rate))
         ta = np.arange(len(self.t) * ratio) / self.analog_rate
-        millivolts = self.forces_at(ta) / GAIN_N_PER_MV + ZERO_MV
+        channels = self.forces_at(ta) / GAIN_N_PER_MV + ZERO_MV  # mV
+        labels, units = list(CHANNELS.values()), ["mV"] * len(CHANNELS)
+        if self.angle_channels:
+            q1 = 2 * math.pi * ta - math.radians(25.0)
+            a = self.config.motion.foot_angle
+            offsets = pedal_offsets(self.config)
+            pedal = [np.degrees(foot_angle_curve(a, q1 + shift, 0.0, 0.0)[0]) - offsets[s] - 90.0
+                     for s, shift in (("R", 0.0), ("L", math.pi))]
+            channels = np.column_stack((channels, np.degrees(q1) % 360.0, *pedal))
+            labels, units = labels + ["Encoder", "RPedAng", "LPedAng"], units + ["deg"] * 3
         c3d["parameters"]["ANALOG"]["RATE"]["value"] = [self.analog_rate]
-        c3d["parameters"]["ANALOG"]["LABELS"]["value"] = tuple(CHANNELS.values())
-        c3d.add_parameter("ANALOG", "UNITS", ["mV"] * len(CHANNELS))
-        c3d["parameters"]["ANALOG"]["SCALE"]["value"] = [0.05] * len(CHANNELS)  # ezc3d stores value/scale, reads it × scale
-        c3d["data"]["analogs"] = millivolts.T[np.newaxis]
+        c3d["parameters"]["ANALOG"]["LABELS"]["value"] = tuple(labels)
+        c3d.add_parameter("ANALOG", "UNITS", units)
+        c3d["parameters"]["ANALOG"]["SCALE"]["value"] = [0.05] * len(labels)  # ezc3d stores value/scale, reads it × scale
+        c3d["data"]["analogs"] = channels.T[np.newaxis]
         c3d.write(str(path))
         return path
 

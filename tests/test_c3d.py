@@ -165,6 +165,26 @@ def test_solve_command_takes_c3d_and_prints_the_knee_marker_fit(truth, lab, tmp_
     assert "--c3d and --trial both given" in capsys.readouterr().err
 
 
+def test_encoder_and_pedal_angle_channels_give_the_marker_path_result_and_offsets_move_markers_to_joints(truth, tmp_path):
+    shift = {"hip_R": (0.02, 0.05), "hip_L": (0.02, 0.05)}  # trochanter markers above and ahead of the joint
+    rec = LabRecording(truth, noise_m=0.0, pedal_marker_error_deg=0.0, angle_channels=True, marker_shift=shift)
+    rec.write_c3d(tmp_path / "enc.c3d")
+    markers = pedaling.solve_trial(_mapped(truth), tmp_path / "enc.c3d", "reference").samples
+    channels = _mapped(truth, **{"c3d.crank_angle_channel": "Encoder", "c3d.pedal_angle_channels.R": "RPedAng",
+                                 "c3d.pedal_angle_channels.L": "LPedAng"})
+    encoder = pedaling.solve_trial(channels, tmp_path / "enc.c3d", "reference").samples
+    for name in ("M_hip_R", "M_knee_R", "M_ankle_L", "M_crank"):
+        # measured: at most 7e-4 N·m (M_hip_R; the channels sampled, the markers float32 millimetres)
+        np.testing.assert_allclose(encoder[name], markers[name], rtol=0, atol=0.01, err_msg=name)
+    shifted = {m.name: m.value for m in measure(_mapped(truth), tmp_path / "enc.c3d")}
+    np.testing.assert_allclose(shifted["bike.hip_height"], truth.bike.hip_height + 0.05, rtol=0, atol=1e-5)
+    offsets = _mapped(truth, **{f"c3d.offsets.hip_{s}": [-0.02, -0.05] for s in "RL"})
+    placed = {m.name: m.value for m in measure(offsets, tmp_path / "enc.c3d")}
+    np.testing.assert_allclose(placed["bike.hip_height"], truth.bike.hip_height, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(placed["bike.hip_setback"], truth.bike.hip_setback, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(placed["R.thigh.length"], truth.right.thigh.length, rtol=0, atol=1e-5)
+
+
 def test_a_40_frame_gap_is_an_error_naming_the_marker_and_its_span(truth, tmp_path):
     rec = LabRecording(truth, gaps={"pedal_toe_L": (200, 40)})
     rec.write_c3d(tmp_path / "gap.c3d")

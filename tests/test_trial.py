@@ -232,3 +232,14 @@ def test_per_cycle_table_has_a_row_per_revolution_whose_means_match_the_mean_cur
 
 def test_solve_trial_takes_none_for_the_default_config(steady_trial):
     assert pedaling.solve_trial(None, steady_trial, "reference").cycles.count == 5
+
+
+@pytest.mark.parametrize("rpm, start_s, cutoff", [(45.0, 0.0, 10.0), (90.0, 0.0, 12.0), (120.0, 7.5, 16.0)])
+def test_default_cutoff_is_the_eighth_harmonic_of_the_measured_cadence_with_a_10_hz_floor(default_config, tmp_path, rpm, start_s, cutoff):
+    # the trial's clock need not start at 0 (start_s); its crank angle comes wrapped to 0..360
+    t = start_s + np.arange(0.0, 3 * 60.0 / rpm + 0.3, 1e-3)
+    q1 = 2 * math.pi * rpm / 60.0 * (t - start_s) - math.radians(30)
+    path = write_trial(tmp_path / "fast.csv", t, q1, default_pedal_forces(q1))
+    trial = pedaling.solve_trial(default_config.with_values({"pedal_forces.cadence_rpm": rpm}), path, "reference")
+    np.testing.assert_allclose(trial.cutoff_hz, cutoff, rtol=1e-9)
+    np.testing.assert_allclose(trial.cycles.cadence_rpm, rpm, rtol=1e-6)
