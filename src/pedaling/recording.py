@@ -17,6 +17,7 @@ import numpy as np
 from .errors import InputDataError, PedalingError
 
 POINT_UNITS = {"mm": 1e-3, "m": 1.0, "cm": 1e-2}
+C3D_HEADER_FRAMES = 65535  # a 16-bit count: ezc3d 1.7 writes at most this many frames, and longer files may read short
 
 
 @dataclass
@@ -98,6 +99,12 @@ def read_c3d(path: str | Path) -> Recording:
     analog_rate = float(parameters["ANALOG"]["RATE"]["value"][0]) if analog_labels else point_rate
     units = _strings(parameters, "ANALOG", "UNITS")
     units += [""] * (len(analog_labels) - len(units))
+    if points.shape[0] == C3D_HEADER_FRAMES:
+        from .plausibility import warn
+
+        warn([f"{path}: exactly {C3D_HEADER_FRAMES} marker frames, the C3D header's limit: a longer recording"
+              f" may have been cut there ({C3D_HEADER_FRAMES / float(parameters['POINT']['RATE']['value'][0]):.0f} s);"
+              " split it into shorter files"])
     first_frame = int(c3d["header"]["points"]["first_frame"])
     return Recording(path, labels, points, point_rate, first_frame / point_rate, analog_labels, units,
                      analogs, analog_rate)
