@@ -77,7 +77,7 @@ class BatchRNEA:
         per core). A process that runs beside others on the cores (a sweep worker) passes 1, or the
         threads outnumber the cores (measured: a 369-point sweep 3.7 s, against 1.8 s). A process
         forked after an OpenMP region ran (mutmut's workers) needs 1: libgomp's pool does not
-        survive a fork, and a child that asks it for two threads waits for ever."""
+        survive a fork (with 2, mutmut's runs timed out; with 1, none did)."""
         self.augmented = augmented
         self.threads = threads or _environment_threads() or os.cpu_count() or 1
         self.pool = pin.ModelPool(augmented, self.threads)
