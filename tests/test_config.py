@@ -167,10 +167,14 @@ def test_config_from_dict_lays_a_table_over_the_default():
     assert config.bike.hip_height == 0.7 and config.bike.crank_length == load_config().bike.crank_length
 
 
-def test_the_conventions_muscles_table_is_read_with_a_warning_that_it_does_nothing_yet(tmp_path):
-    path = _write(tmp_path, '[muscles]\nreserve_optimal_moment = 1.0\n')
-    with pytest.warns(UserWarning, match=r"\[muscles\] is read, but this version of pedaling does not compute muscle"):
-        load_config(path)
+def test_the_muscles_table_is_read_and_checked(tmp_path):
+    config = load_config(_write(tmp_path, '[muscles]\nreserve_optimal_moment = 2.5\npassive = false\ncapacity = "fibre"\n'))
+    assert (config.muscles.reserve_optimal_moment, config.muscles.passive, config.muscles.capacity) == (2.5, False, "fibre")
+    assert load_config().muscles.reserve_optimal_moment == 1.0 and load_config().muscles.capacity == "tendon"
+    with pytest.raises(ConfigError, match=r"bad.toml: \[muscles\] capacity = 'muscle': expected 'tendon' or 'fibre'"):
+        load_config(_write(tmp_path, '[muscles]\ncapacity = "muscle"\n', "bad.toml"))
+    with pytest.raises(ConfigError, match=r"reserve_optimal_moment = 0: expected a moment > 0"):
+        load_config(_write(tmp_path, '[muscles]\nreserve_optimal_moment = 0\n', "bad.toml"))
 
 
 def test_the_c3d_table_is_read_into_axes_labels_and_offsets(tmp_path):

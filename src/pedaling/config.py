@@ -20,6 +20,7 @@ from .c3d_settings import C3DSettings, c3d_settings
 from .data import data_path
 from .errors import ConfigError
 from .layers import Layers
+from .muscle_settings import MuscleSettings, muscle_settings
 from .topology import SEGMENTS, side_code
 from .validation import check_bike, check_motion, check_segment, choice, flag, number, optional, triple
 
@@ -129,6 +130,7 @@ class Config:
     trial: TrialSettings = field(default_factory=TrialSettings)
     rider: Rider = field(default_factory=Rider)
     c3d: C3DSettings = field(default_factory=C3DSettings)
+    muscles: MuscleSettings = field(default_factory=MuscleSettings)
     layers: Layers = field(default_factory=Layers, compare=False, repr=False)
 
     @property
@@ -223,15 +225,8 @@ def build(chain: Layers) -> Config:
     if not 0.0 <= gravity < 100.0:
         raise ConfigError(f"{r.where('environment', 'gravity')}: [environment] gravity = {gravity}:"
                           " expected 0 to 100 m/s²")
-    for table in _layers.NOT_YET:
-        if any(layer.user and table in layer.table for layer in chain.layers):
-            import warnings
-
-            warnings.warn(f"{r.where(table)}: [{table}] is read, but this version of pedaling does not"
-                          " compute muscle forces yet: it has no effect",
-                          stacklevel=3)
     return Config(bike, legs["right"], legs["left"], motion, _pedal_forces(r), gravity, _trial(r),
-                  rider, c3d_settings(r), chain)
+                  rider, c3d_settings(r), muscle_settings(r), chain)
 
 
 def _pedal_forces(r) -> PedalForceSettings:

@@ -34,12 +34,9 @@ SCHEMA = {
     "environment": ("gravity",),
     "trial": {"cutoff_hz": None, "filter_forces": None, "pedal_offset_deg": None, "file": None,
               "columns": _TRIAL_COLUMNS},
-    # a CONVENTIONS table of a feature this version does not compute yet: read and checked by name,
-    # a warning says it has no effect (config.py)
     "muscles": ("reserve_optimal_moment", "passive", "capacity"),
     "c3d": C3D_SCHEMA,
 }
-NOT_YET = ("muscles",)
 MAX_EXTENDS = 16  # deeper chains are surely a cycle
 
 

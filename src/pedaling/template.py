@@ -9,7 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from .c3d_settings import EXAMPLE as C3D_EXAMPLE
-from .layers import NOT_YET, SCHEMA
+from .layers import SCHEMA
+from .muscle_settings import MuscleSettings
 
 KEY_HELP = {
     "bike": {"crank_length": ("m", "crank axis to pedal spindle (L1/2)"),
@@ -62,7 +63,11 @@ def config_template(config) -> str:
              "# A config needs only the keys that differ from the embedded default; --set TABLE.KEY=VALUE",
              "# changes one on the command line. Per side: [right.thigh], [left.foot], ... override a key."]
     for table, keys in SCHEMA.items():
-        if table in ("right", "left", *NOT_YET):
+        if table in ("right", "left"):
+            continue
+        if table == "muscles":
+            lines += ["", "# Static optimisation (pedaling muscles); the defaults:", "# [muscles]"]
+            lines += [f"# {k} = {_value(v)}" for k, v in MuscleSettings().__dict__.items()]
             continue
         if table == "c3d":
             lines += ["", "# A C3D recording's map (pedaling solve --c3d), keys as in this example:"]

@@ -1,0 +1,97 @@
+"""The nine muscles of a leg as data (models/muscles_park2022.toml), and their paths at our poses.
+
+Our absolute angles map to Park et al.'s coordinates [rad] as their coordinate = the
+CONVENTIONS joint angle + a constant per joint ([model] coordinate_offsets_deg: hip 0.629°,
+knee 0.353°, ankle −12.635°), the joint angles taken with the config's [rider] pelvis_tilt_deg
+and [foot] pedal_offset_deg. Scaling rule: a muscle's length, moment arms, optimal fibre length
+and tendon slack length scale with the rider's length of its `scale_segment` over Park's (the
+thigh for the six that run along the femur, the shank for gasmed, soleus and tibant), so its
+normalised fibre length, and so its force-length state, is the same at the same joint angles;
+max isometric forces are Park's.
+Moment arms are −∂l/∂q turned to CONVENTIONS signs: positive when the tension gives a
+counter-clockwise moment on the distal segment (hip: r = −∂l/∂hip_flexion, knee: +∂l/∂knee_angle,
+ankle: −∂l/∂ankle_angle, since the distal segment turns clockwise as hip flexion grows, and so on).
+"""
+
+from __future__ import annotations
+
+import functools
+import tomllib
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..data import data_path
+
+MUSCLE_FILE = "muscles_park2022.toml"
+MUSCLE_NAMES = ("semimem", "bfsh", "glmax", "psoas", "recfem", "vaslat", "gasmed", "soleus", "tibant")
+PARK_COORDINATES = ("hip", "knee", "ankle")
+# d(Park coordinate)/d(relative angle) sign that turns -dl/dq into a CONVENTIONS moment arm
+ARM_SIGN = {"hip": 1.0, "knee": -1.0, "ankle": 1.0}
+
+
+@dataclass(frozen=True)
+class Muscle:
+    """One muscle: its parameters (SI; angles [rad]; `max_contraction_velocity` in optimal
+    lengths per second) and its path polynomial in Park's coordinates."""
+
+    name: str
+    park_name: str
+    max_isometric_force: float
+    optimal_fiber_length: float
+    tendon_slack_length: float
+    pennation_at_optimal: float
+    max_contraction_velocity: float
+    passive_fiber_strain_at_one_norm_force: float
+    active_force_width_scale: float
+    fiber_damping: float
+    scale_segment: str
+    coordinates: tuple
+    exponents: np.ndarray
+    coefficients: np.ndarray
+    fit_errors: dict
+    origin: dict
+    insertion: dict
+
+    def path(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(l (N,) [m], ∂l/∂q (N, 3) [m/rad]) at Park coordinates q (N, 3) [rad] (hip, knee, ankle)."""
+        columns = [PARK_COORDINATES.index(c) for c in self.coordinates]
+        x = q[:, columns]
+        e = self.exponents
+        length = np.prod(x[:, None, :] ** e[None], axis=2) @ self.coefficients
+        dl = np.zeros((len(q), 3))
+        for j, column in enumerate(columns):
+            d = e.copy()
+            d[:, j] = np.maximum(e[:, j] - 1, 0)
+            dl[:, column] = (e[:, j] * np.prod(x[:, None, :] ** d[None], axis=2)) @ self.coefficients
+        return length, dl
+
+
+@dataclass(frozen=True)
+class MuscleModel:
+    """The leg's muscles and how our poses map onto Park's model."""
+
+    muscles: tuple
+    pelvis_tilt_deg: float
+    coordinate_offsets_deg: dict
+    range_deg: dict
+    segment_lengths: dict
+
+    def __getitem__(self, name: str) -> Muscle:
+        return next(m for m in self.muscles if m.name == name)
+
+
+@functools.lru_cache(maxsize=1)
+def park_muscles() -> MuscleModel:
+    """The embedded nine-muscle leg (models/derive_muscles.py wrote it)."""
+    table = tomllib.loads(data_path(MUSCLE_FILE).read_text(encoding="utf-8"))
+    muscles = []
+    for name in MUSCLE_NAMES:
+        m = dict(table["muscles"][name])
+        m["exponents"] = np.array(m["exponents"], dtype=int)
+        m["coefficients"] = np.array(m["coefficients"])
+        m["coordinates"] = tuple(m["coordinates"])
+        muscles.append(Muscle(name=name, **m))
+    model = table["model"]
+    return MuscleModel(tuple(muscles), model["pelvis_tilt_deg"], dict(model["coordinate_offsets_deg"]),
+                       {k: tuple(v) for k, v in model["range_deg"].items()}, dict(model["segment_lengths"]))

@@ -1,0 +1,107 @@
+"""Muscle forces from the net joint moments: static optimisation on Park et al.'s nine-muscle leg.
+
+Per frame and leg: the pose maps onto Park's coordinates (model.py), each muscle's path gives
+its length l and moment arms r, a rigid tendon its fibre: l_M = √((l − l_TS)² + (l_o sin α_o)²),
+cos α = (l − l_TS) / l_M, v_M = l̇ cos α; then the DeGroote-Fregly curves (curves.py) give
+F^max = F0 f_L(l̃) f_V(ṽ) cos α (capacity "tendon"; without cos α for "fibre") and
+F^pas = F0 (f_PE(l̃) + β ṽ) cos α (zero when [muscles] passive = false). The activations solve
+min Σ a² + Σ (τ/τ_opt)² with Σ_m r_jm (a_m F^max_m + F^pas_m) + τ_j = M_j, 0 ≤ a ≤ 1
+(optimisation.py), for hip, knee and ankle, whichever solver gave M.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..derived import joint_angles_deg, pedal_offsets
+from ..plausibility import _spans, warn
+from ..table import Table
+from ..topology import FOOT_COLUMN, JOINT_ANGLE_NAMES, LEG_JOINTS, SIDES, angle_name, segment_angle
+from .curves import active_force_length, force_velocity, passive_force_length
+from .model import ARM_SIGN, MUSCLE_NAMES, PARK_COORDINATES, park_muscles
+from .optimisation import box_qp
+
+
+def _park_coordinates(result, config, side: str, model) -> tuple[np.ndarray, np.ndarray, dict]:
+    """(q (N, 3) [rad], q̇ (N, 3) [rad/s]) in Park's coordinates, and our joint angles [deg]."""
+    angles = joint_angles_deg(result, config.rider.pelvis_tilt_deg, pedal_offsets(config))
+    ours = {j: angles[f"{JOINT_ANGLE_NAMES[j]}_{side}_deg"] for j in LEG_JOINTS}
+    q = np.radians(np.column_stack([ours[j] + model.coordinate_offsets_deg[j] for j in PARK_COORDINATES]))
+    thigh, shank = (result[f"d{segment_angle(side, s)}"] for s in ("thigh", "shank"))
+    foot = result[f"d{angle_name(FOOT_COLUMN[side] + 1)}"]
+    dq = np.column_stack((-thigh, shank - thigh, shank - foot))  # hip flexion, knee flexion, dorsiflexion rates
+    return q, dq, angles
+
+
+def _range_warnings(q: np.ndarray, result, side: str, model) -> list[str]:
+    out = []
+    crank = np.mod(result["crank_angle_deg"], 360.0)
+    for j, name in enumerate(PARK_COORDINATES):
+        lo, hi = model.range_deg[name]
+        deg = np.degrees(q[:, j])
+        outside = (deg < lo - 1e-9) | (deg > hi + 1e-9)
+        if outside.any():
+            out.append(f"muscles, {side}: Park's {name} coordinate leaves the fitted {lo:g}..{hi:g}° (from {deg.min():.1f}"
+                       f" to {deg.max():.1f}°) at crank angle {_spans(crank, outside)}: the muscle paths are extrapolated there")
+    return out
+
+
+def muscle_state(result, config, side: str):
+    """Per muscle of one side: {name: dict(l, r (N, 3), Fmax, Fpas)} [m, m, N, N], Park's q, and
+    our joint angles."""
+    model = park_muscles()
+    q, dq, angles = _park_coordinates(result, config, side, model)
+    settings = config.muscles
+    leg = config.leg(side)
+    out = {}
+    for m in model.muscles:
+        s = getattr(leg, m.scale_segment).length / model.segment_lengths[m.scale_segment]
+        length, dl = m.path(q)
+        length, dl = s * length, s * dl
+        l_opt, l_slack = s * m.optimal_fiber_length, s * m.tendon_slack_length
+        width = l_opt * np.sin(m.pennation_at_optimal)
+        fibre = np.sqrt((length - l_slack) ** 2 + width**2)
+        cos_alpha = (length - l_slack) / fibre
+        v_fibre = np.einsum("fj,fj->f", dl, dq) * cos_alpha
+        norm_length, norm_velocity = fibre / l_opt, v_fibre / (m.max_contraction_velocity * l_opt)
+        along = cos_alpha if settings.capacity == "tendon" else 1.0
+        f_max = m.max_isometric_force * active_force_length(norm_length, m.active_force_width_scale) * force_velocity(norm_velocity) * along
+        f_pas = (m.max_isometric_force * (passive_force_length(norm_length, m.passive_fiber_strain_at_one_norm_force)
+                                          + m.fiber_damping * norm_velocity) * along) if settings.passive else np.zeros(len(q))
+        arms = np.column_stack([ARM_SIGN[j] * -dl[:, k] for k, j in enumerate(PARK_COORDINATES)])
+        out[m.name] = dict(l=length, r=arms, Fmax=f_max, Fpas=f_pas)
+    return out, q, angles
+
+
+def solve(result, config) -> Table:
+    """The muscle table of CONVENTIONS.md for a solved cycle or trial `result` (its moments
+    M_hip/knee/ankle and angles) with the rider of `config` and its [muscles] settings."""
+    model = park_muscles()
+    columns = {"crank_angle_deg": result["crank_angle_deg"], "time_s": result["time_s"]}
+    per_side, messages = {}, []
+    for s in SIDES:
+        state, q, angles = muscle_state(result, config, s)
+        messages += _range_warnings(q, result, s, model)
+        if not columns.keys() & angles.keys():
+            columns.update(angles)
+        R = np.stack([state[m]["r"] for m in MUSCLE_NAMES], axis=2)  # (N, 3 joints, 9)
+        f_max = np.column_stack([state[m]["Fmax"] for m in MUSCLE_NAMES])
+        f_pas = np.column_stack([state[m]["Fpas"] for m in MUSCLE_NAMES])
+        M = np.column_stack([result[f"M_{j}_{s}"] for j in LEG_JOINTS])
+        a, reserve, _, _ = box_qp(R * f_max[:, None, :], M - np.einsum("fjm,fm->fj", R, f_pas),
+                                  config.muscles.reserve_optimal_moment)
+        per_side[s] = (state, a, reserve, f_max, f_pas)
+    for s in SIDES:
+        state, a, reserve, f_max, f_pas = per_side[s]
+        for k, m in enumerate(MUSCLE_NAMES):
+            columns[f"a_{m}_{s}"] = a[:, k]
+            columns[f"F_{m}_{s}"] = a[:, k] * f_max[:, k] + f_pas[:, k]
+            columns[f"Fmax_{m}_{s}"] = f_max[:, k]
+            columns[f"Fpas_{m}_{s}"] = f_pas[:, k]
+            columns[f"l_{m}_{s}"] = state[m]["l"]
+            for j, joint in enumerate(LEG_JOINTS):
+                columns[f"r_{m}_{joint}_{s}"] = state[m]["r"][:, j]
+        for j, joint in enumerate(LEG_JOINTS):
+            columns[f"reserve_{joint}_{s}"] = reserve[:, j]
+    warn(messages)
+    return Table(columns)
