@@ -168,6 +168,25 @@ def attachment(point, body: str, geometry: OsimModel, segments, foot_bodies, til
     return {"segment": segment, "along": float((p - start) @ u / length), "normal": float((p - start) @ n / length)}
 
 
+def reference_activations(shared: Path) -> list[str]:
+    """TOML lines of Park et al.'s optimal-control activations (their N31 solution) against our
+    crank angle (theirs is 0 at the right pedal's bottom dead centre: q1 = theirs + 180°)."""
+    lines = (shared / "data/park2022/N31_Equal_Optimal_States.sto").read_text().splitlines()
+    top = lines.index("endheader")
+    names = lines[top + 1].split("\t")
+    rows = np.array([[float(x) for x in line.split("\t")] for line in lines[top + 2:] if line.strip()])[:-1]  # the last repeats the first
+    column = {n: rows[:, k] for k, n in enumerate(names)}
+    q1 = np.mod(np.degrees(column["crank_angle"]) + 180.0, 360.0)
+    order = np.argsort(q1)
+    out = ["", "[reference]  # Park et al. (2022), their optimal-control activations (N31_Equal_Optimal_States.sto)",
+           f"crank_angle_deg = [{', '.join(f'{v:.4f}' for v in q1[order])}]  # our q1 at their 30 nodes"]
+    for side, suffix in (("R", "_r"), ("L", "_l")):
+        for ours, name in MUSCLES.items():
+            park = name.replace("_r", suffix)
+            out.append(f"a_{ours}_{side} = [{', '.join(f'{v:.5f}' for v in column[f'{park}.activation'][order])}]")
+    return out
+
+
 def derive(shared: Path) -> tuple[str, list[str]]:
     import opensim as osim
 
@@ -229,7 +248,8 @@ def derive(shared: Path) -> tuple[str, list[str]]:
         "segment_lengths = {" + ", ".join(f"{k} = {park[k]['length']:.6f}" for k in ("thigh", "shank", "foot")) + "}  # [m]",
         "",
     ]
-    return "\n".join(header) + "\n" + "\n\n".join(blocks) + "\n", report + [f"worst length fit: {worst.split(' (')[0]}"]
+    text = "\n".join(header) + "\n" + "\n\n".join(blocks) + "\n" + "\n".join(reference_activations(shared)) + "\n"
+    return text, report + [f"worst length fit: {worst.split(' (')[0]}"]
 
 
 def main(argv=None) -> int:

@@ -29,24 +29,35 @@ def write_csv_atomic(path: str | Path, header: list[str], data, progress=None, d
     with `digits` (summary tables), rounded to that many significant digits with exact zeros.
     `progress(done, total)` is called after each block of rows."""
     columns = list(np.asarray(data, dtype=float).T) if isinstance(data, np.ndarray) else list(data)
-    if len(columns) != len(header):
-        raise ValueError(f"{len(header)} names for {len(columns)} columns")
     n = len(columns[0]) if columns else 0
-    text = [np.asarray(c).dtype.kind in "OUS" for c in columns]  # text columns are written as is
-    if digits is not None:  # summary tables: rounded, exact zeros, and empty cells for no value
-        columns = [c if is_text else np.array(["" if v != v else f"{v:.{digits}g}" for v in snap_zeros(c).tolist()],
-                                               dtype=object) for c, is_text in zip(columns, text)]
-        text = [True] * len(columns)
-    row = ",".join("%s" if t else "%r" for t in text) + "\n"
+    write_csv_chunks_atomic(path, header, [columns], lambda done, total: progress(done, n) if progress else None, digits)
+
+
+def write_csv_chunks_atomic(path: str | Path, header: list[str], chunks, progress=None, digits: int | None = None) -> None:
+    """Write the chunks (each a list of (n_k,) columns, one per header name; any iterable, so
+    that a long table need never be whole in memory) as one CSV file, atomically, formatted as
+    write_csv_atomic says; `progress(rows done, None)` after each block."""
 
     def body(stream):
         stream.write(",".join(header) + "\n")
-        for start in range(0, n, CSV_BLOCK_ROWS):
-            block = [_cells(c[start:start + CSV_BLOCK_ROWS], t) for c, t in zip(columns, text)]
-            flat = [cell for cells in zip(*block) for cell in cells]
-            stream.write((row * len(block[0])) % tuple(flat) if block else "")
-            if progress:
-                progress(min(start + CSV_BLOCK_ROWS, n), n)
+        done = 0
+        for columns in chunks:
+            if len(columns) != len(header):
+                raise ValueError(f"{len(header)} names for {len(columns)} columns")
+            n = len(columns[0]) if columns else 0
+            text = [np.asarray(c).dtype.kind in "OUS" for c in columns]  # text columns are written as is
+            if digits is not None:  # summary tables: rounded, exact zeros, and empty cells for no value
+                columns = [c if is_text else np.array(["" if v != v else f"{v:.{digits}g}" for v in snap_zeros(c).tolist()],
+                                                       dtype=object) for c, is_text in zip(columns, text)]
+                text = [True] * len(columns)
+            row = ",".join("%s" if t else "%r" for t in text) + "\n"
+            for start in range(0, n, CSV_BLOCK_ROWS):
+                block = [_cells(c[start:start + CSV_BLOCK_ROWS], t) for c, t in zip(columns, text)]
+                flat = [cell for cells in zip(*block) for cell in cells]
+                stream.write((row * len(block[0])) % tuple(flat) if block else "")
+                if progress:
+                    progress(done + min(start + CSV_BLOCK_ROWS, n), None)
+            done += n
 
     write_atomic(path, body)
 

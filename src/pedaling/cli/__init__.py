@@ -13,10 +13,10 @@ import warnings
 
 from .. import __version__
 from ..errors import PedalingError
-from . import batch, calibrate, compare, export, figures, fit, init, report, solve, sweep, uncertainty, view
+from . import batch, calibrate, compare, export, figures, fit, init, muscles, report, solve, sweep, uncertainty, view
 from .options import config_parent, cycle_parent, merge_c3d, solver_parent, trial_parent
 
-COMMANDS = (solve, compare, view, sweep, fit, uncertainty, batch, figures, report, export, init, calibrate)
+COMMANDS = (solve, compare, view, muscles, sweep, fit, uncertainty, batch, figures, report, export, init, calibrate)
 
 
 class Parser(argparse.ArgumentParser):

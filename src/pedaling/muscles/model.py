@@ -76,6 +76,7 @@ class MuscleModel:
     coordinate_offsets_deg: dict
     range_deg: dict
     segment_lengths: dict
+    reference_activations: dict  # Park et al.'s own: crank_angle_deg and a_<muscle>_<side> (30 nodes)
 
     def __getitem__(self, name: str) -> Muscle:
         return next(m for m in self.muscles if m.name == name)
@@ -94,4 +95,5 @@ def park_muscles() -> MuscleModel:
         muscles.append(Muscle(name=name, **m))
     model = table["model"]
     return MuscleModel(tuple(muscles), model["pelvis_tilt_deg"], dict(model["coordinate_offsets_deg"]),
-                       {k: tuple(v) for k, v in model["range_deg"].items()}, dict(model["segment_lengths"]))
+                       {k: tuple(v) for k, v in model["range_deg"].items()}, dict(model["segment_lengths"]),
+                       {k: np.array(v) for k, v in table["reference"].items()})

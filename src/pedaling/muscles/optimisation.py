@@ -1,22 +1,26 @@
 """Static optimisation as a batched box-constrained quadratic programme.
 
-Per frame: minimise Σ_m a_m² + Σ_j (τ_j / τ_opt)² subject to A a + τ = b, 0 ≤ a ≤ 1, with A
-(3, 9) the moment of each muscle at full activation about each joint and b the joint moments
-less the passive muscle moments. Eliminating the reserves τ = b − A a leaves a box-constrained
-least-squares problem in a alone, min ½ aᵀ H a + gᵀ a with H = I + AᵀA / τ_opt² (positive
+Per frame: minimise Σ_m a_m² + Σ_j (τ_j / τ_opt)² subject to A a + τ = b, lower ≤ a ≤ upper,
+with A (3, 9) the moment of each muscle at full activation about each joint and b the joint
+moments less the passive muscle moments. Eliminating the reserves τ = b − A a leaves a
+box-constrained problem in a alone, min ½ aᵀ H a + gᵀ a with H = I + AᵀA / τ_opt² (positive
 definite) and g = −Aᵀ b / τ_opt².
 
-It is solved for all frames at once by the primal-dual active-set method (Hintermüller, Ito
-and Kunisch 2002, SIAM J. Optim. 13:865-888; Bergounioux, Ito and Kunisch 1999): from the
-unconstrained answer, each sweep guesses each bound's activity from a − ∇f, solves the
-remaining equality-constrained problem of every frame as one batched 9×9 linear solve, and
-stops when no frame's guess changes; a frame is then exactly optimal (the KKT conditions
-hold to rounding). Why this and not a general QP solver: nine variables and box bounds only,
-at thousands of frames, is a batch of tiny dense systems that numpy solves in one call per
-sweep (a few sweeps in practice), where OSQP or proxsuite would be called frame by frame. The
-method can cycle in theory; a frame not settled after MAX_SWEEPS sweeps is solved exactly by
-bounded-variable least squares (scipy's BVLS, Stark and Parker 1995), and counted.
-tests/test_muscles.py checks every frame against OSQP.
+Solved for all frames at once, three ways in turn, each frame leaving when its KKT conditions
+hold (to TOLERANCE, relative to 1 + |g|):
+1. the primal-dual active-set method (Hintermüller, Ito and Kunisch 2002, SIAM J. Optim.
+   13:865-888), with the activity of each bound guessed from a − ∇f / H_ii (the step of a
+   diagonal Newton method, so that activations and gradients meet in one unit): each sweep
+   solves every frame's equality-constrained problem as one batched 9×9 solve; on the cycling
+   cases it settles in about three sweeps, after which a frame is exactly optimal;
+2. frames it leaves unsettled (the method can cycle on a matrix that is not an M-matrix):
+   projected Newton steps with an Armijo search along the projection arc (Bertsekas 1982,
+   SIAM J. Control Optim. 20:221-246), which converge from any start;
+3. frames still open after those: bounded-variable least squares (scipy's BVLS, Stark and
+   Parker 1995), exact and slow.
+Why this and not a general QP solver: nine variables and box bounds only, at thousands of
+frames, is a batch of tiny dense systems that numpy solves in one call per sweep, where OSQP or
+proxsuite would be called frame by frame; tests/test_muscles.py checks every frame against OSQP.
 """
 
 from __future__ import annotations
@@ -24,72 +28,102 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import lsq_linear
 
-MAX_SWEEPS = 30
+ACTIVE_SET_SWEEPS = 25
+NEWTON_SWEEPS = 60
 TOLERANCE = 1e-12  # KKT residual, relative to 1 + |g|
 ARMIJO = 1e-4
 BOUND_SLACK = 1e-12  # an activation this close to a bound is on it
 
 
-def box_qp(A: np.ndarray, b: np.ndarray, reserve_optimal: float, lower=0.0, upper=1.0):
-    """(a (N, n), τ (N, k), sweeps, fallbacks) minimising Σ a² + Σ (τ/τ_opt)² with A a + τ = b
-    and lower ≤ a ≤ upper, for A (N, k, n) [N·m per unit activation], b (N, k) [N·m]."""
-    N, k, n = A.shape
+def objective_terms(A: np.ndarray, b: np.ndarray, reserve_optimal: float):
+    """(H (N, n, n), g (N, n)) of the problem with the reserves eliminated (module doc)."""
     w2 = 1.0 / reserve_optimal**2
-    H, g = objective_terms(A, b, reserve_optimal)
-    lower = np.broadcast_to(np.asarray(lower, dtype=float), (N, n))
-    upper = np.broadcast_to(np.asarray(upper, dtype=float), (N, n))
-    f = lambda x: np.einsum("fi,fij,fj->f", x, H, x) / 2 + np.einsum("fi,fi->f", g, x)
-    a = np.clip(np.linalg.solve(H, -g[..., None])[..., 0], lower, upper)
-    identity = np.eye(n)[None]
-    settled = np.zeros(N, dtype=bool)
-    sweeps = 0
-    for sweep in range(1, MAX_SWEEPS + 1):
-        sweeps = sweep
-        gradient = np.einsum("fij,fj->fi", H, a) + g
-        settled = kkt_holds(H, g, a, lower, upper, TOLERANCE)
-        if settled.all():
-            break
-        # the bounds that hold a: at a bound with the gradient pushing outwards (eq. 32 of Bertsekas 1982)
-        held = ((a <= lower) & (gradient > 0)) | ((a >= upper) & (gradient < 0))
-        M = np.where(held[:, :, None] | held[:, None, :], identity, H)
-        direction = -np.linalg.solve(M, np.where(held, 0.0, gradient)[..., None])[..., 0]
-        step, base, todo, new = np.ones(N), f(a), ~settled, a.copy()
-        for _ in range(60):  # Armijo along the projection arc
-            trial = np.clip(a + step[:, None] * direction, lower, upper)
-            accepted = todo & (f(trial) <= base + ARMIJO * np.einsum("fi,fi->f", gradient, trial - a))
-            new[accepted] = trial[accepted]
-            todo &= ~accepted
-            if not todo.any():
-                break
-            step = np.where(todo, step / 2, step)
-        a = new
-    unsettled = np.flatnonzero(~settled | ~kkt_holds(H, g, a, lower, upper))
-    for f in unsettled:
-        C = np.vstack([np.eye(n), np.sqrt(w2) * A[f]])
-        d = np.concatenate([np.zeros(n), np.sqrt(w2) * b[f]])
-        x = lsq_linear(C, d, bounds=(lower[f], upper[f]), method="bvls", tol=1e-14).x
-        a[f] = np.where(x <= lower[f] + BOUND_SLACK, lower[f], np.where(x >= upper[f] - BOUND_SLACK, upper[f], x))
-    tau = b - np.einsum("fki,fi->fk", A, a)
-    return a, tau, sweeps, len(unsettled)
+    return np.eye(A.shape[2])[None] + w2 * np.einsum("fki,fkj->fij", A, A), -w2 * np.einsum("fki,fk->fi", A, b)
 
 
 def kkt_residual(H, g, a, lower, upper) -> np.ndarray:
-    """(N,) the largest violation of the KKT conditions of min ½aᵀHa + gᵀa on the box, per frame:
-    the gradient where a is free, its wrong-signed part at a bound, and any bound crossed."""
+    """(N,) the largest violation of the KKT conditions of min ½aᵀHa + gᵀa on the box, per frame,
+    relative to 1 + |g|: the gradient where a is free, its wrong-signed part at a bound, and any
+    bound crossed."""
     gradient = np.einsum("fij,fj->fi", H, a) + g
-    scale = 1.0 + np.abs(g)
     on_lower, on_upper = a <= lower + BOUND_SLACK, a >= upper - BOUND_SLACK
     violation = np.where(~on_lower & ~on_upper, np.abs(gradient), 0.0)
     violation = np.maximum(violation, np.where(on_lower, np.maximum(-gradient, 0.0), 0.0))
     violation = np.maximum(violation, np.where(on_upper, np.maximum(gradient, 0.0), 0.0))
-    return np.max(np.maximum(violation / scale, np.maximum(lower - a, a - upper).clip(0)), axis=1)
+    crossed = np.maximum(lower - a, a - upper).clip(0)
+    return np.max(np.maximum(violation / (1.0 + np.abs(g)), crossed), axis=1)
 
 
-def kkt_holds(H, g, a, lower, upper, tolerance=1e-10) -> np.ndarray:
-    return kkt_residual(H, g, a, lower, upper) <= tolerance
+def _on_face(H, g, fixed, bound):
+    """The minimiser with the `fixed` activations at `bound` and the others free (batched)."""
+    n = H.shape[1]
+    coupling = np.where(~fixed[:, :, None] & fixed[:, None, :], H, 0.0)
+    M = np.where(fixed[:, :, None] | fixed[:, None, :], np.eye(n)[None], H)
+    rhs = np.where(fixed, bound, -g - np.einsum("fij,fj->fi", coupling, bound))
+    return np.linalg.solve(M, rhs[..., None])[..., 0]
 
 
-def objective_terms(A: np.ndarray, b: np.ndarray, reserve_optimal: float):
-    """(H, g) of the eliminated problem (module doc), for checks."""
-    w2 = 1.0 / reserve_optimal**2
-    return np.eye(A.shape[2])[None] + w2 * np.einsum("fki,fkj->fij", A, A), -w2 * np.einsum("fki,fk->fi", A, b)
+def _active_set(H, g, lower, upper):
+    """Primal-dual active-set sweeps (module doc, 1): (a, settled (N,) bool, sweeps)."""
+    diagonal = np.einsum("fii->fi", H)
+    a = np.clip(np.linalg.solve(H, -g[..., None])[..., 0], lower, upper)
+    at_lower = at_upper = np.zeros(a.shape, dtype=bool)
+    settled = np.zeros(len(a), dtype=bool)
+    for sweep in range(1, ACTIVE_SET_SWEEPS + 1):
+        step = a - (np.einsum("fij,fj->fi", H, a) + g) / diagonal
+        new_lower, new_upper = step <= lower, step >= upper
+        if sweep > 1:
+            settled = ((new_lower == at_lower) & (new_upper == at_upper)).all(axis=1)
+            if settled.all():
+                return a, settled, sweep - 1
+        at_lower, at_upper = new_lower, new_upper
+        a = _on_face(H, g, at_lower | at_upper, np.where(at_lower, lower, np.where(at_upper, upper, 0.0)))
+    return a, settled, ACTIVE_SET_SWEEPS
+
+
+def _projected_newton(H, g, a, lower, upper):
+    """Projected Newton steps with an Armijo search along the projection arc (module doc, 2)."""
+    a = np.clip(a, lower, upper)
+    todo = np.arange(len(a))
+    for _ in range(NEWTON_SWEEPS):
+        todo = todo[kkt_residual(H[todo], g[todo], a[todo], lower[todo], upper[todo]) > TOLERANCE]
+        if not todo.size:
+            break
+        Hs, gs, x, lo, hi = H[todo], g[todo], a[todo], lower[todo], upper[todo]
+        gradient = np.einsum("fij,fj->fi", Hs, x) + gs
+        held = ((x <= lo) & (gradient > 0)) | ((x >= hi) & (gradient < 0))
+        direction = _on_face(Hs, gradient, held, np.zeros_like(x))  # −H_FF⁻¹ ∇_F on the free ones, 0 on the held
+        base = np.einsum("fi,fij,fj->f", x, Hs, x) / 2 + np.einsum("fi,fi->f", gs, x)
+        searching, step = np.arange(len(todo)), 1.0
+        for _ in range(60):
+            trial = np.clip(x[searching] + step * direction[searching], lo[searching], hi[searching])
+            value = np.einsum("fi,fij,fj->f", trial, Hs[searching], trial) / 2 + np.einsum("fi,fi->f", gs[searching], trial)
+            accepted = value <= base[searching] + ARMIJO * np.einsum("fi,fi->f", gradient[searching], trial - x[searching])
+            a[todo[searching[accepted]]] = trial[accepted]
+            searching = searching[~accepted]
+            if not searching.size:
+                break
+            step /= 2
+    return a
+
+
+def box_qp(A: np.ndarray, b: np.ndarray, reserve_optimal: float, lower=0.0, upper=1.0):
+    """(a (N, n), τ (N, k), counts) minimising Σ a² + Σ (τ/τ_opt)² with A a + τ = b and
+    lower ≤ a ≤ upper, for A (N, k, n) [N·m per unit activation] and b (N, k) [N·m]; `counts`
+    says how many active-set sweeps ran and how many frames the two later methods took."""
+    N, k, n = A.shape
+    H, g = objective_terms(A, b, reserve_optimal)
+    lower = np.broadcast_to(np.asarray(lower, dtype=float), (N, n))
+    upper = np.broadcast_to(np.asarray(upper, dtype=float), (N, n))
+    a, settled, sweeps = _active_set(H, g, lower, upper)
+    open_ = np.flatnonzero(~settled | (kkt_residual(H, g, a, lower, upper) > TOLERANCE))
+    if open_.size:
+        a[open_] = _projected_newton(H[open_], g[open_], a[open_], lower[open_], upper[open_])
+    still = np.flatnonzero(kkt_residual(H, g, a, lower, upper) > TOLERANCE)
+    w = 1.0 / reserve_optimal
+    for f in still:
+        x = lsq_linear(np.vstack([np.eye(n), w * A[f]]), np.concatenate([np.zeros(n), w * b[f]]),
+                       bounds=(lower[f], upper[f]), method="bvls", tol=1e-14).x
+        a[f] = np.where(x <= lower[f] + BOUND_SLACK, lower[f], np.where(x >= upper[f] - BOUND_SLACK, upper[f], x))
+    tau = b - np.einsum("fki,fi->fk", A, a)
+    return a, tau, {"active_set_sweeps": sweeps, "newton_frames": int(open_.size), "bvls_frames": int(still.size)}

@@ -73,9 +73,38 @@ def muscle_state(result, config, side: str):
     return out, q, angles
 
 
-def solve(result, config) -> Table:
+CHUNK_FRAMES = 20_000  # frames solved at once: the working memory is a few of these
+
+
+def solve(result, config, progress=None, chunk: int = CHUNK_FRAMES) -> Table:
     """The muscle table of CONVENTIONS.md for a solved cycle or trial `result` (its moments
-    M_hip/knee/ankle and angles) with the rider of `config` and its [muscles] settings."""
+    M_hip/knee/ankle and angles) with the rider of `config` and its [muscles] settings, in
+    chunks of `chunk` frames (`progress(done, total)` after each)."""
+    n = len(result)
+    parts = []
+    for start in range(0, n, chunk):
+        parts.append(_solve_frames(_rows(result, slice(start, min(n, start + chunk))), config))
+        if progress:
+            progress(min(n, start + chunk), n)
+    if len(parts) == 1:
+        return parts[0]
+    return Table({name: np.concatenate([p[name] for p in parts]) for name in parts[0].names})
+
+
+class _rows:
+    """Some rows of a table, read by column name."""
+
+    def __init__(self, table, rows: slice):
+        self.table, self.rows = table, rows
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.table[name][self.rows]
+
+    def __len__(self) -> int:
+        return len(range(*self.rows.indices(len(self.table))))
+
+
+def _solve_frames(result, config) -> Table:
     model = park_muscles()
     columns = {"crank_angle_deg": result["crank_angle_deg"], "time_s": result["time_s"]}
     per_side, messages = {}, []
@@ -88,7 +117,7 @@ def solve(result, config) -> Table:
         f_max = np.column_stack([state[m]["Fmax"] for m in MUSCLE_NAMES])
         f_pas = np.column_stack([state[m]["Fpas"] for m in MUSCLE_NAMES])
         M = np.column_stack([result[f"M_{j}_{s}"] for j in LEG_JOINTS])
-        a, reserve, _, _ = box_qp(R * f_max[:, None, :], M - np.einsum("fjm,fm->fj", R, f_pas),
+        a, reserve, _ = box_qp(R * f_max[:, None, :], M - np.einsum("fjm,fm->fj", R, f_pas),
                                   config.muscles.reserve_optimal_moment)
         per_side[s] = (state, a, reserve, f_max, f_pas)
     for s in SIDES:

@@ -1,0 +1,54 @@
+"""The activations of a muscle table against crank angle, one panel per muscle (3 × 3), both
+legs (right solid, left dashed), a trial's ± SD as a band, and, for the default case, Park et
+al.'s (2022) own optimal-control activations of their rider as points."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib import rc_context
+from matplotlib.figure import Figure
+
+from pedaling.muscles.model import MUSCLE_NAMES
+from pedaling.topology import SIDE_WORDS, SIDES
+from pedaling.viz.figures import PALETTE, SAVE_RC, crank_axis
+
+TITLES = {"semimem": "semimembranosus", "bfsh": "biceps femoris (short head)", "glmax": "gluteus maximus",
+          "psoas": "iliopsoas", "recfem": "rectus femoris", "vaslat": "vastus lateralis",
+          "gasmed": "gastrocnemius (medial)", "soleus": "soleus", "tibant": "tibialis anterior"}
+
+
+def muscle_figure(table, path: str | Path, sd: dict | None = None, park: dict | None = None, dpi: int = 200) -> Path:
+    """Write the figure to `path` (its suffix picks the format); `sd` per column, `park` the
+    reference activations (muscles.model.MuscleModel.reference_activations)."""
+    path = Path(path)
+    fig = Figure(figsize=(11, 8.5))
+    axes = fig.subplots(3, 3, sharex=True, sharey=True)
+    angle = np.mod(table["crank_angle_deg"], 360.0)
+    order = np.argsort(angle, kind="stable")
+    highest = max(float(table[f"a_{m}_{s}"].max()) for m in MUSCLE_NAMES for s in SIDES)
+    top = min(1.0, max(0.5, 1.15 * highest))  # one scale for all panels, 0 to 1 at most
+    for ax, muscle in zip(axes.ravel(), MUSCLE_NAMES):
+        for k, s in enumerate(SIDES):
+            name = f"a_{muscle}_{s}"
+            colour, style = PALETTE[k], ("-", "--")[k]
+            ax.plot(angle[order], table[name][order], color=colour, linestyle=style, linewidth=1.4,
+                    label=f"{SIDE_WORDS[s]} (static optimisation)")
+            if sd is not None and name in sd:
+                lo, hi = table[name] - sd[name], table[name] + sd[name]
+                ax.fill_between(angle[order], lo[order], hi[order], color=colour, alpha=0.18, linewidth=0)
+            if park is not None and f"a_{muscle}_{s}" in park and s == "R":
+                ax.plot(park["crank_angle_deg"], park[f"a_{muscle}_{s}"], "o", color=PALETTE[2], markersize=3,
+                        label="right, Park et al. 2022 (optimal control)")
+        crank_axis(ax, "activation" if ax.get_subplotspec().is_first_col() else "")
+        ax.set_title(TITLES[muscle], fontsize=9)
+        ax.set_ylim(0, top)
+        if ax.get_subplotspec().is_last_row():
+            ax.set_xlabel("crank angle [deg]")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    with rc_context(SAVE_RC):
+        fig.savefig(path, dpi=dpi)
+    return path
