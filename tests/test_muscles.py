@@ -1,0 +1,285 @@
+"""Muscle forces: the curves and paths against OpenSim, the optimiser against its conditions, OSQP
+and OpenSim's StaticOptimization, the physiology of simple cases, and the default case against
+Park et al.'s own activations."""
+
+import math
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import pedaling
+import pedaling.muscles
+from pedaling.cli import main
+from pedaling.muscles.curves import active_force_length, force_velocity, passive_force_length
+from pedaling.muscles.model import MUSCLE_NAMES, park_muscles
+from pedaling.muscles.optimisation import box_qp, kkt_residual, objective_terms
+from pedaling.muscles.static import muscle_state
+from pedaling.muscles.summary import peaks
+from pedaling.plausibility import PlausibilityWarning
+from pedaling.topology import LEG_JOINTS, SIDES
+
+from conftest import PROJECT, SHARED
+
+PARK = SHARED / "data" / "park2022"
+KNEE_EXTENSORS, KNEE_FLEXORS = ("vaslat", "recfem"), ("semimem", "bfsh", "gasmed")
+
+
+@pytest.fixture(scope="module")
+def default_muscles():
+    config = pedaling.load_config()
+    result = pedaling.solve(config, "reference")
+    return config, result, pedaling.muscles.solve(result, config)
+
+
+def _moments(table, s, j):
+    return sum(table[f"r_{m}_{j}_{s}"] * table[f"F_{m}_{s}"] for m in MUSCLE_NAMES) + table[f"reserve_{j}_{s}"]
+
+
+def test_every_frame_balances_the_joint_moments_keeps_activations_in_bounds_and_meets_kkt(default_muscles):
+    config, result, table = default_muscles
+    for s in SIDES:
+        for j in LEG_JOINTS:
+            # measured: 2.8e-14 N·m
+            np.testing.assert_allclose(_moments(table, s, j), result[f"M_{j}_{s}"], rtol=0, atol=1e-9, err_msg=f"{j}_{s}")
+        a = np.column_stack([table[f"a_{m}_{s}"] for m in MUSCLE_NAMES])
+        assert a.min() >= 0.0 and a.max() <= 1.0
+        state, _, _ = muscle_state(result, config, s)
+        R = np.stack([state[m]["r"] for m in MUSCLE_NAMES], axis=2)
+        fmax = np.column_stack([state[m]["Fmax"] for m in MUSCLE_NAMES])
+        fpas = np.column_stack([state[m]["Fpas"] for m in MUSCLE_NAMES])
+        M = np.column_stack([result[f"M_{j}_{s}"] for j in LEG_JOINTS])
+        H, g = objective_terms(R * fmax[:, None, :], M - np.einsum("fjm,fm->fj", R, fpas), 1.0)
+        assert kkt_residual(H, g, a, 0.0, 1.0).max() < 1e-8  # measured 3.4e-14
+
+
+@pytest.mark.filterwarnings("ignore:The default value of raise_error:PendingDeprecationWarning")
+def test_a_second_solver_osqp_gives_the_same_activations(default_muscles):
+    osqp = pytest.importorskip("osqp")
+    from scipy import sparse
+
+    config, result, table = default_muscles
+    state, _, _ = muscle_state(result, config, "R")
+    R = np.stack([state[m]["r"] for m in MUSCLE_NAMES], axis=2)
+    fmax = np.column_stack([state[m]["Fmax"] for m in MUSCLE_NAMES])
+    fpas = np.column_stack([state[m]["Fpas"] for m in MUSCLE_NAMES])
+    worst = 0.0
+    for f in range(0, len(result), 4):
+        A = R[f] * fmax[f]
+        b = np.array([result[f"M_{j}_R"][f] for j in LEG_JOINTS]) - R[f] @ fpas[f]
+        # variables (a, τ): min a·a + τ·τ, A a + τ = b, 0 ≤ a ≤ 1
+        P = sparse.csc_matrix(2 * np.eye(12))
+        C = sparse.csc_matrix(np.vstack([np.hstack([A, np.eye(3)]), np.hstack([np.eye(9), np.zeros((9, 3))])]))
+        solver = osqp.OSQP()
+        solver.setup(P, np.zeros(12), C, np.r_[b, np.zeros(9)], np.r_[b, np.ones(9)], verbose=False,
+                     eps_abs=1e-12, eps_rel=1e-12, max_iter=200000, polishing=True)
+        x = solver.solve().x
+        worst = max(worst, float(np.abs(x[:9] - np.array([table[f"a_{m}_R"][f] for m in MUSCLE_NAMES])).max()))
+    assert worst < 1e-6, worst  # measured 1.1e-12 (OSQP polished)
+
+
+def test_a_pure_knee_extension_moment_is_carried_by_the_knee_extensors_only(default_muscles):
+    config, result, _ = default_muscles
+    config = config.with_values({"muscles.passive": False})
+    frames = slice(0, 360, 30)
+    state, _, _ = muscle_state(result, config, "R")
+    R = np.stack([state[m]["r"][frames] for m in MUSCLE_NAMES], axis=2)
+    fmax = np.column_stack([state[m]["Fmax"][frames] for m in MUSCLE_NAMES])
+    M = np.zeros((R.shape[0], 3))
+    M[:, 1] = 40.0  # knee extension (CONVENTIONS: M_knee > 0 extends)
+    a, tau, _ = box_qp(R * fmax[:, None, :], M, 1.0)
+    index = {m: k for k, m in enumerate(MUSCLE_NAMES)}
+    assert (a[:, index["vaslat"]] > 0.01).all()
+    for m in KNEE_FLEXORS + ("soleus", "tibant", "psoas"):
+        np.testing.assert_array_equal(a[:, index[m]], 0.0, err_msg=m)
+    # the knee extension is the extensors', the rectus's hip flexion balanced by the gluteus
+    knee = sum(R[:, 1, index[m]] * fmax[:, index[m]] * a[:, index[m]] for m in KNEE_EXTENSORS)
+    np.testing.assert_allclose(knee + tau[:, 1], 40.0, rtol=0, atol=1e-9)
+
+
+def test_the_default_case_needs_no_reserve_above_1_nm(default_muscles):
+    _, _, table = default_muscles
+    worst = max(np.abs(table[f"reserve_{j}_{s}"]).max() for s in SIDES for j in LEG_JOINTS)
+    assert worst < 1.0, worst  # measured 0.0074 N·m (knee)
+
+
+def test_activations_peak_within_20_degrees_of_parks_for_seven_of_the_nine_muscles(default_muscles):
+    """Park et al.'s optimal control (their rider, tracking the same data) against our static
+    optimisation of the default case. Measured: semimem +4°, psoas −6°, recfem +14°, vaslat +3°,
+    gasmed −1°, soleus −2°, tibant +6°; bfsh (theirs 0.17 at 143°, ours 0.12 at 312°) and glmax
+    (a plateau from 30° to 110° in both, its highest point at 48° here, 99° theirs) are left out."""
+    _, _, table = default_muscles
+    ref = park_muscles().reference_activations
+    fine = np.arange(0.0, 360.0, 1.0)
+    from scipy.interpolate import CubicSpline
+
+    for m in ("semimem", "psoas", "recfem", "vaslat", "gasmed", "soleus", "tibant"):
+        angle, theirs = ref["crank_angle_deg"], ref[f"a_{m}_R"]
+        spline = CubicSpline(np.r_[angle, angle[0] + 360.0], np.r_[theirs, theirs[0]], bc_type="periodic")
+        peak_theirs = fine[np.argmax(spline(fine + angle[0]))] + angle[0]
+        peak_ours = table["crank_angle_deg"][np.argmax(table[f"a_{m}_R"])]
+        difference = (peak_ours - peak_theirs + 180.0) % 360.0 - 180.0
+        assert abs(difference) <= 20.0, (m, difference)
+
+
+def test_both_solvers_moments_give_the_same_muscle_forces(default_muscles):
+    config, result, table = default_muscles
+    other = pedaling.muscles.solve(pedaling.solve(config, "pinocchio"), config)
+    for name in ("a_vaslat_R", "F_glmax_L", "reserve_knee_R", "a_soleus_L"):
+        np.testing.assert_allclose(other[name], table[name], rtol=0, atol=1e-7, err_msg=name)  # measured 6.0e-9
+
+
+def test_muscle_lengths_and_arms_scale_with_the_rider_and_keep_the_fibre_state(default_muscles):
+    config, result, _ = default_muscles
+    longer = config.with_values({"thigh.length": config.right.thigh.length * 1.1})
+    base, _, _ = muscle_state(result, config, "R")
+    scaled, _, _ = muscle_state(result, longer, "R")  # the same angles and rates on a longer thigh
+    for m in MUSCLE_NAMES:
+        factor = 1.1 if park_muscles()[m].scale_segment == "thigh" else 1.0
+        np.testing.assert_allclose(scaled[m]["l"], factor * base[m]["l"], rtol=1e-12, err_msg=m)
+        np.testing.assert_allclose(scaled[m]["r"], factor * base[m]["r"], rtol=1e-12, atol=1e-15, err_msg=m)
+        np.testing.assert_allclose(scaled[m]["Fmax"], base[m]["Fmax"], rtol=1e-10, err_msg=m)
+
+
+def test_fibre_capacity_and_no_passive_force_are_opensims_choices(default_muscles):
+    config, result, _ = default_muscles
+    tendon, _, _ = muscle_state(result, config, "R")
+    fibre, _, _ = muscle_state(result, config.with_values({"muscles.capacity": "fibre", "muscles.passive": False}), "R")
+    for m in MUSCLE_NAMES:
+        ratio = tendon[m]["Fmax"] / fibre[m]["Fmax"]  # cos α, below 1 and above cos of the optimal pennation
+        assert (ratio < 1.0).all() and (ratio > math.cos(park_muscles()[m].pennation_at_optimal) - 0.2).all(), m
+        np.testing.assert_array_equal(fibre[m]["Fpas"], 0.0)
+
+
+def test_muscle_arms_have_the_anatomical_signs(default_muscles):
+    config, result, _ = default_muscles
+    state, _, _ = muscle_state(result, config, "R")
+    mean = {m: state[m]["r"].mean(axis=0) for m in MUSCLE_NAMES}  # hip, knee, ankle; + is counter-clockwise on the distal
+    assert mean["glmax"][0] < 0 and mean["psoas"][0] > 0  # hip extensor, flexor (hip_extension = −M_hip)
+    assert mean["vaslat"][1] > 0 and mean["bfsh"][1] < 0  # knee extensor, flexor (knee_extension = +M_knee)
+    assert mean["soleus"][2] < 0 and mean["tibant"][2] > 0  # plantarflexor, dorsiflexor
+    assert mean["recfem"][0] > 0 and mean["recfem"][1] > 0 and mean["gasmed"][1] < 0 and mean["gasmed"][2] < 0
+    for m in ("glmax", "psoas"):
+        assert not mean[m][1:].any()
+
+
+def test_a_pose_outside_the_fitted_range_is_a_warning_with_crank_angles(default_muscles):
+    config, result, _ = default_muscles
+    low = config.with_values({"bike.hip_height": config.bike.hip_height - 0.12})
+    with pytest.warns(PlausibilityWarning, match=r"muscles, R: Park's knee coordinate leaves the fitted 10..125° .* at crank angle"):
+        pedaling.muscles.solve(pedaling.solve(low, "reference"), low)
+
+
+def test_curves_equal_opensims_degroote_fregly_functions():
+    opensim = pytest.importorskip("opensim")
+    if not PARK.is_dir():
+        pytest.skip("../shared is not here")
+    model = opensim.Model(str(PARK / "Pedaling_Model.osim"))
+    opensim.DeGrooteFregly2016Muscle.replaceMuscles(model)
+    model.initSystem()
+    for m in park_muscles().muscles:
+        theirs = opensim.DeGrooteFregly2016Muscle.safeDownCast(model.getMuscles().get(m.park_name))
+        for x in np.linspace(0.4, 1.8, 15):
+            assert abs(theirs.calcActiveForceLengthMultiplier(x) - active_force_length(x, m.active_force_width_scale)) < 1e-12
+            assert abs(theirs.calcPassiveForceMultiplier(x) - passive_force_length(x, m.passive_fiber_strain_at_one_norm_force)) < 1e-12
+        for v in np.linspace(-1.0, 1.0, 11):
+            assert abs(theirs.calcForceVelocityMultiplier(v) - force_velocity(v)) < 1e-12
+
+
+def test_path_polynomials_match_opensim_at_seeded_random_poses_and_the_fit_errors_are_in_bounds():
+    opensim = pytest.importorskip("opensim")
+    if not PARK.is_dir():
+        pytest.skip("../shared is not here")
+    model = opensim.Model(str(PARK / "Pedaling_Model.osim"))
+    state = model.initSystem()
+    coords = model.getCoordinateSet()
+    names = {"hip": "hip_flexion_r", "knee": "knee_angle_r", "ankle": "ankle_angle_r"}
+    rng = np.random.default_rng(3)
+    lo, hi = (np.radians([park_muscles().range_deg[c][k] for c in ("hip", "knee", "ankle")]) for k in (0, 1))
+    q = rng.uniform(lo, hi, (40, 3))
+    for m in park_muscles().muscles:
+        ours, _ = m.path(q)
+        theirs = []
+        for row in q:
+            for c, value in zip(("hip", "knee", "ankle"), row):
+                coords.get(names[c]).setValue(state, float(value), False)
+            model.realizePosition(state)
+            theirs.append(model.getMuscles().get(m.park_name).getLength(state))
+        rms = float(np.sqrt(np.mean((ours - np.array(theirs)) ** 2)))
+        assert rms < 0.2e-3, (m.name, rms)  # measured at most 0.12 mm (recfem)
+        assert m.fit_errors["length_rms_mm_midpoints"] <= 0.2 and m.fit_errors["moment_arm_rms_mm_midpoints"] <= 1.0, m.name
+
+
+def test_derivation_script_check_finds_the_committed_muscle_file_current():
+    pytest.importorskip("opensim")
+    if not PARK.is_dir():
+        pytest.skip("../shared is not here")
+    done = subprocess.run([sys.executable, str(PROJECT / "models" / "derive_muscles.py"), "--shared", str(SHARED), "--check"],
+                          capture_output=True, text=True, cwd=PROJECT / "models")
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert "worst length fit: recfem" in done.stdout
+
+
+def test_muscles_command_prints_the_summary_and_writes_the_conventions_columns(tmp_path, capsys):
+    out, figure = tmp_path / "m.csv", tmp_path / "a.png"
+    assert main(["muscles", "--solver", "reference", "--out", str(out), "--figure", str(figure)]) == 0
+    printed = capsys.readouterr().out
+    assert "vaslat     R" in printed and "reserves R: largest" in printed and "none above 1 N·m" in printed
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[:2] == ["crank_angle_deg", "time_s"] and "hip_flexion_R_deg" in header
+    first = header.index("a_semimem_R")
+    assert header[first:first + 8] == ["a_semimem_R", "F_semimem_R", "Fmax_semimem_R", "Fpas_semimem_R", "l_semimem_R",
+                                       "r_semimem_hip_R", "r_semimem_knee_R", "r_semimem_ankle_R"]
+    assert header.index("reserve_ankle_R") < header.index("a_semimem_L") and header[-1] == "reserve_ankle_L"
+    assert figure.stat().st_size > 10_000
+
+
+def test_a_trial_gives_muscle_cycles_with_sd_and_streams_its_samples(tmp_path, capsys):
+    from pedaling.forces import default_pedal_forces
+
+    from test_trial import drifting_crank, write_trial
+
+    t, q1 = drifting_crank(np.random.default_rng(5), 4.4, 500.0)
+    path = write_trial(tmp_path / "drift.csv", t, q1, default_pedal_forces(q1))
+    out, cycles = tmp_path / "samples.csv", tmp_path / "cycles.csv"
+    assert main(["muscles", "--trial", str(path), "--solver", "reference", "--out", str(out), "--cycles-out", str(cycles)]) == 0
+    printed = capsys.readouterr().out
+    assert "muscles over 4 cycles" in printed
+    assert len(out.read_text().splitlines()) == len(t) + 1
+    header = cycles.read_text().splitlines()[0].split(",")
+    assert "a_vaslat_R_mean" in header and "a_vaslat_R_sd" in header
+
+
+def test_opensim_static_optimization_activations_are_reproduced_from_its_own_arms_forces_and_moments(tmp_path):
+    """OpenSim 4.6's StaticOptimization on Park's model and optimal cycle (reserves of optimal
+    force 1 N·m on the leg coordinates): at each of its frames, its own moment arms
+    (computeMomentArm), capacities (calcInextensibleTendonActiveFiberForce at full activation)
+    and the joint moments its muscles and reserves meet, given to box_qp with its bounds
+    (min_control 0.01), give back its activations."""
+    opensim = pytest.importorskip("opensim")
+    if not PARK.is_dir():
+        pytest.skip("../shared is not here")
+    from opensim_so import run_static_optimization
+
+    worst = 0.0
+    for frame in run_static_optimization(opensim, PARK, tmp_path):
+        a, tau, _ = box_qp(frame["A"][None], frame["b"][None], 1.0, lower=frame["lower"], upper=1.0)
+        worst = max(worst, float(np.abs(a[0] - frame["a"]).max()))
+    assert worst < 1e-4, worst  # measured 5.9e-9
+
+
+def test_peaks_table_names_each_muscle_once_per_side(default_muscles):
+    _, _, table = default_muscles
+    p = peaks(table)
+    assert len(p) == 18 and list(p["muscle"][:9]) == list(MUSCLE_NAMES)
+    k = list(p["muscle"]).index("vaslat")
+    assert p["peak_activation"][k] == table["a_vaslat_R"].max()
+
+
+def test_reserve_optimal_moment_weighs_the_reserves(default_muscles):
+    config, result, table = default_muscles
+    cheap = pedaling.muscles.solve(result, replace(config, muscles=replace(config.muscles, reserve_optimal_moment=100.0)))
+    worst = max(np.abs(cheap[f"reserve_{j}_R"]).max() for j in LEG_JOINTS)
+    assert worst > 10 * max(np.abs(table[f"reserve_{j}_R"]).max() for j in LEG_JOINTS)
