@@ -283,3 +283,35 @@ def test_reserve_optimal_moment_weighs_the_reserves(default_muscles):
     cheap = pedaling.muscles.solve(result, replace(config, muscles=replace(config.muscles, reserve_optimal_moment=100.0)))
     worst = max(np.abs(cheap[f"reserve_{j}_R"]).max() for j in LEG_JOINTS)
     assert worst > 10 * max(np.abs(table[f"reserve_{j}_R"]).max() for j in LEG_JOINTS)
+
+
+def test_muscle_ends_ride_rigidly_on_their_segments_and_the_pelvis_ones_stay_put(default_muscles):
+    from pedaling.muscles.geometry import muscle_ends
+
+    config, result, _ = default_muscles
+    ends = muscle_ends(result, config, "R")
+    hip = np.array([-config.bike.hip_setback, config.bike.hip_height])
+    e = lambda phi: np.column_stack((np.sin(phi), np.cos(phi)))
+    knee = hip + config.right.thigh.length * e(result["theta5"])
+    ankle = knee + config.right.shank.length * e(result["theta4"])
+    proximal = {"pelvis": hip, "thigh": hip, "shank": knee, "foot": ankle}
+    for m in park_muscles().muscles:
+        for end, point in zip((m.origin, m.insertion), ends[m.name]):
+            distance = np.linalg.norm(point - proximal[end["segment"]], axis=1)
+            np.testing.assert_allclose(distance, distance[0], rtol=0, atol=1e-12, err_msg=f"{m.name} {end['segment']}")
+    np.testing.assert_array_equal(ends["glmax"][0], np.broadcast_to(ends["glmax"][0][0], ends["glmax"][0].shape))  # on the pelvis: fixed
+    # the soleus inserts behind the ankle (on the heel), the tibialis anterior in front of the shank
+    heel = ends["soleus"][1] - ankle
+    assert (np.einsum("fi,fi->f", heel, e(result["q2"])) < 0).all()
+
+
+def test_the_scene_page_with_muscles_holds_their_lines(default_muscles):
+    pytest.importorskip("meshcat")
+    from pedaling.viz.page import record_scene
+
+    config, result, table = default_muscles
+    plain = record_scene(config, result)
+    with_muscles = record_scene(config, result, table)
+    assert len(with_muscles) > len(plain)
+    text = b"".join(with_muscles)
+    assert b"/pedaling/muscles/R/vaslat/0" in text and b"/pedaling/muscles/L/tibant/4" in text and b"muscle_legend" in text

@@ -12,6 +12,7 @@ HELP = "the linkage animated in a meshcat browser scene"
 EXAMPLE = """examples:
   pedaling view                          # live on http://127.0.0.1:7000/static/, Ctrl-C stops it
   pedaling view --html scene.html        # a self-contained page, no server
+  pedaling view --muscles --html m.html  # with the muscles, coloured by activation
   pedaling view --host 0.0.0.0 --port 7000   # share it on the network, on purpose"""
 
 
@@ -25,6 +26,8 @@ def add(sub, parents) -> None:
     p.add_argument("--host", default="127.0.0.1", action=Once,
                    help="address the scene's web server listens on (default 127.0.0.1: this machine"
                         " only; 0.0.0.0 lets anyone on the network open the scene)")
+    p.add_argument("--muscles", action="store_true",
+                   help="also draw each muscle, origin to insertion, coloured by its activation (static optimisation)")
     p.add_argument("--port", type=int, default=None, action=Once,
                    help="its port (default: the first free from 7000)")
     p.set_defaults(run=run)
@@ -34,15 +37,20 @@ def run(args) -> int:
     check_out(args.html)
     config = config_from_args(args)
     result = solve(config, args.solver, forces=args.forces)
+    muscles = None
+    if args.muscles:
+        from ..muscles import solve as solve_muscles
+
+        muscles = solve_muscles(result, config)
     if args.html:
         from ..viz import standalone_html
         from ..writing import write_text_atomic
 
-        write_text_atomic(args.html, standalone_html(config, result))
+        write_text_atomic(args.html, standalone_html(config, result, muscles))
         print(f"wrote {args.html}: open it in a browser (no server needed)")
         return 0
     from ..viz.server import serve
 
     open_browser = not args.no_browser and bool(os.environ.get("DISPLAY") or sys.platform == "darwin")
-    serve(config, result, open_browser, host=args.host, port=args.port)
+    serve(config, result, open_browser, host=args.host, port=args.port, muscles=muscles)
     return 0

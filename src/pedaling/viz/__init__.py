@@ -3,11 +3,11 @@ and the figures (matplotlib). It imports the core; the core never imports it. It
 meshcat or matplotlib only when used."""
 
 
-def standalone_html(config, result) -> str:
-    """A self-contained HTML page of the scene (page.py)."""
+def standalone_html(config, result, muscles=None) -> str:
+    """A self-contained HTML page of the scene (page.py); `muscles` adds the muscle lines."""
     from .page import standalone_html as page
 
-    return page(config, result)
+    return page(config, result, muscles)
 
 
 __all__ = ["standalone_html"]

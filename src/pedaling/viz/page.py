@@ -11,7 +11,7 @@ import umsgpack
 
 import pedaling
 
-from .scene import Posed, build_scene, cycle_animation
+from .scene import ROOT, Posed, build_muscles, build_scene, cycle_animation
 
 VIEWER_SCRIPT = os.path.join(os.path.dirname(meshcat.__file__), "viewer", "dist", "main.min.js")
 REPETITIONS = 1_000_000  # "forever": the animation loops
@@ -27,25 +27,28 @@ class RecordingWindow:
         self.commands.append(umsgpack.packb(command.lower()))
 
 
-def record_scene(config: pedaling.Config, result: pedaling.Result) -> list[bytes]:
+def record_scene(config: pedaling.Config, result: pedaling.Result, muscles=None) -> list[bytes]:
     """The msgpack drawing commands of the whole scene and its looping animation."""
     window = RecordingWindow()
     vis = meshcat.Visualizer(window=window)
-    show(vis, config, result)
+    show(vis, config, result, muscles)
     return window.commands
 
 
-def show(vis, config: pedaling.Config, result: pedaling.Result) -> None:
-    """Draw the scene and start the looping cycle on a meshcat visualizer (live or recording)."""
+def show(vis, config: pedaling.Config, result: pedaling.Result, muscles=None) -> None:
+    """Draw the scene and start the looping cycle on a meshcat visualizer (live or recording);
+    `muscles` (a table of pedaling.muscles.solve) adds each muscle as a line coloured by activation."""
     posed = Posed(config)
     build_scene(vis, config, posed)
-    vis.set_animation(cycle_animation(vis, config, result, posed), play=True, repetitions=REPETITIONS)
+    if muscles is not None:
+        build_muscles(vis[ROOT], config, muscles)
+    vis.set_animation(cycle_animation(vis, config, result, posed, muscles), play=True, repetitions=REPETITIONS)
 
 
-def standalone_html(config: pedaling.Config, result: pedaling.Result) -> str:
+def standalone_html(config: pedaling.Config, result: pedaling.Result, muscles=None) -> str:
     with open(VIEWER_SCRIPT, encoding="utf-8") as stream:
         viewer_js = stream.read()
-    commands = ",\n".join(f'"{base64.b64encode(c).decode("ascii")}"' for c in record_scene(config, result))
+    commands = ",\n".join(f'"{base64.b64encode(c).decode("ascii")}"' for c in record_scene(config, result, muscles))
     title = f"pedaling: {len(result)} frames, {config.motion.cadence_rpm:g} rpm, {result.solver} solver"
     return f"""<!DOCTYPE html>
 <html>

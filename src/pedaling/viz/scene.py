@@ -68,13 +68,13 @@ def _translation(p) -> np.ndarray:
     return tf.translation_matrix(np.asarray(p, dtype=float))
 
 
-def _legend_png() -> bytes:
+def _legend_png(lines=LEGEND) -> bytes:
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(5.0, 1.5), dpi=160)
+    fig = Figure(figsize=(5.0, 0.3 * len(lines)), dpi=160)
     fig.patch.set_facecolor("white")
-    for i, line in enumerate(LEGEND):
-        fig.text(0.03, 0.85 - 0.18 * i, line, fontsize=10, family="sans-serif", va="center")
+    for i, line in enumerate(lines):
+        fig.text(0.03, 1.0 - (i + 0.6) / len(lines), line, fontsize=10, family="sans-serif", va="center")
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png")
     return buffer.getvalue()
@@ -143,13 +143,57 @@ def _disc(frame, point, radius_extensor, radius_flexor):
         node.set_property("scale", "vector3", [r, 1.0, r])
 
 
-def cycle_animation(vis, config: pedaling.Config, result: pedaling.Result, posed: Posed) -> Animation:
+# a muscle's line: one cylinder per activation band, the band holding its activation drawn
+# (meshcat animates transforms and scales, not colours)
+ACTIVATION_BANDS = ((0.0, 0xd0d0d0), (0.05, 0xffe119), (0.15, 0xf032e6), (0.30, 0x911eb4), (0.50, 0x000000))
+MUSCLE_LEGEND = ["muscles, origin to insertion, by activation:",
+                 "light grey < 5 %   yellow 5-15 %   magenta 15-30 %", "purple 30-50 %   black > 50 %"]
+MUSCLE_Z = {"R": 0.045, "L": -VISUAL_LEFT_OFFSET + 0.045}
+
+
+def build_muscles(root, config, muscles) -> None:
+    """The muscle lines' objects (muscles: the table of pedaling.muscles.solve) and their legend."""
+    from pedaling.muscles.model import MUSCLE_NAMES
+
+    legend = g.ImageTexture(image=g.PngImage(_legend_png(MUSCLE_LEGEND)))
+    root["muscle_legend"].set_object(g.Box([0.5, 0.09, 0.001]), g.MeshBasicMaterial(map=legend))
+    root["muscle_legend"].set_transform(_translation(_view_centre(config) + [-0.55, 0.49, 0.0]))
+    for s in ("R", "L"):
+        for m in MUSCLE_NAMES:
+            for k, (_, colour) in enumerate(ACTIVATION_BANDS):
+                root["muscles"][s][m][str(k)].set_object(g.Cylinder(1.0, 0.0045), g.MeshLambertMaterial(color=colour))
+
+
+def _muscle_frames(frame, ends, activations, k) -> None:
+    for m, (origin, insertion) in ends.items():
+        a = activations[m][k]
+        band = max(i for i, (lower, _) in enumerate(ACTIVATION_BANDS) if a >= lower)
+        p, q = origin[k], insertion[k]
+        d = q[:2] - p[:2]
+        length = float(np.hypot(*d))
+        turn = tf.rotation_matrix(math.atan2(-d[0], d[1]), [0, 0, 1])
+        place = _translation(0.5 * (p + q)) @ turn
+        for i in range(len(ACTIVATION_BANDS)):
+            node = frame[m][str(i)]
+            node.set_transform(place)
+            node.set_property("scale", "vector3", [1.0, length if i == band else 1e-4, 1.0])
+
+
+def cycle_animation(vis, config: pedaling.Config, result: pedaling.Result, posed: Posed, muscles=None) -> Animation:
     """One revolution in real time (60/cadence s; 6 s for a static case), frame by frame."""
     cadence = config.motion.cadence_rpm if config.motion.cadence_rpm > 0 else 10.0
     frames = len(result)
     seconds = 60.0 / cadence
     animation = Animation(default_framerate=(frames - 1) / seconds)
     root = vis[ROOT]
+    lines = {}
+    if muscles is not None:
+        from pedaling.muscles.geometry import muscle_ends
+
+        for s in ("R", "L"):
+            ends = muscle_ends(result, config, s)
+            lines[s] = ({m: tuple(np.column_stack((e, np.full(len(e), MUSCLE_Z[s]))) for e in pair) for m, pair in ends.items()},
+                        {m: muscles[f"a_{m}_{s}"] for m in ends})
     for k in range(frames):
         posed.pose(result, k)
         with animation.at_frame(root, k) as frame:
@@ -173,6 +217,8 @@ def cycle_animation(vis, config: pedaling.Config, result: pedaling.Result, posed
             for s in ("R", "L"):
                 _arrow(frame["forces"][s], posed.point(f"spindle_{s}"),
                        np.array([result[f"Fx_{s}"][k], result[f"Fy_{s}"][k]]))
+            for s, (ends, activations) in lines.items():
+                _muscle_frames(frame["muscles"][s], ends, activations, k)
     return animation
 
 

@@ -67,7 +67,8 @@ class MeshcatServer:
         self.stop()
 
 
-def serve(config, result, open_browser: bool, out=print, host: str = "127.0.0.1", port: int | None = None) -> None:
+def serve(config, result, open_browser: bool, out=print, host: str = "127.0.0.1", port: int | None = None,
+          muscles=None) -> None:
     """Start a server, draw the scene and play the cycle; serve until Ctrl-C or SIGTERM."""
     import meshcat
 
@@ -78,7 +79,7 @@ def serve(config, result, open_browser: bool, out=print, host: str = "127.0.0.1"
         with MeshcatServer(host=host, port=port) as server:
             with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its own URL banner
                 vis = meshcat.Visualizer(zmq_url=server.zmq_url)
-            show(vis, config, result)
+            show(vis, config, result, muscles)
             out(f"scene at {server.web_url}  (server pid {server.process.pid}; Ctrl-C to stop)", flush=True)
             if open_browser:
                 import webbrowser

@@ -1,0 +1,51 @@
+"""Where each muscle's ends are at each frame, for drawing it as a straight line from origin to
+insertion (the path's via points and wraps are not drawn).
+
+An end on a segment is stored as (along, normal) in segment lengths from the segment's proximal
+joint (normal: counter-clockwise of the segment line); on the pelvis as (x, y) [m] from the hip
+in the ground frame of Park's pelvis, turned by the rider's pelvis tilt less Park's (an
+anterior tilt turns the pelvis clockwise in this right-side view)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..topology import FOOT_COLUMN, angle_name, segment_angle
+from .model import park_muscles
+
+
+def _segment_frame(result, config, side: str, segment: str):
+    """(proximal joint (N, 2) [m], unit u (N, 2), normal n (N, 2), length [m]) of a segment."""
+    hip = np.array([-config.bike.hip_setback, config.bike.hip_height])
+    leg = config.leg(side)
+    e = lambda phi: np.column_stack((np.sin(phi), np.cos(phi)))
+    thigh, shank = result[segment_angle(side, "thigh")], result[segment_angle(side, "shank")]
+    foot = result[angle_name(FOOT_COLUMN[side] + 1)]
+    knee = hip + leg.thigh.length * e(thigh)  # eq. 4
+    ankle = knee + leg.shank.length * e(shank)  # eq. 3
+    start, phi = {"thigh": (np.broadcast_to(hip, knee.shape), thigh), "shank": (knee, shank), "foot": (ankle, foot)}[segment]
+    u = e(phi)
+    return start, u, np.column_stack((-u[:, 1], u[:, 0])), getattr(leg, segment).length
+
+
+def muscle_ends(result, config, side: str) -> dict:
+    """{muscle: (origin (N, 2), insertion (N, 2))} [m] in the CONVENTIONS frame."""
+    model = park_muscles()
+    hip = np.array([-config.bike.hip_setback, config.bike.hip_height])
+    turn = -math.radians(config.rider.pelvis_tilt_deg - model.pelvis_tilt_deg)
+    c, s = math.cos(turn), math.sin(turn)
+    n = len(result)
+    out = {}
+    for m in model.muscles:
+        ends = []
+        for end in (m.origin, m.insertion):
+            if end["segment"] == "pelvis":
+                x, y = end["x"], end["y"]
+                ends.append(np.broadcast_to(hip + [c * x - s * y, s * x + c * y], (n, 2)))
+            else:
+                start, u, normal, length = _segment_frame(result, config, side, end["segment"])
+                ends.append(start + length * (end["along"] * u + end["normal"] * normal))
+        out[m.name] = tuple(ends)
+    return out
