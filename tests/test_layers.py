@@ -16,7 +16,9 @@ HEAVY = ("pedaling.viz", "meshcat", "matplotlib", "dask", "distributed", "opensi
 
 def test_every_core_module_and_a_solve_load_none_of_viz_meshcat_matplotlib_dask_opensim():
     modules = [f"pedaling.{m}" if m else "pedaling" for m in CORE] + ["pedaling.reference", "pedaling.pinocchio_solver",
-                                                                       "pedaling.cli"]
+                                                                       "pedaling.cli", "pedaling.muscles",
+                                                                       "pedaling.muscles.trials", "pedaling.muscles.summary",
+                                                                       "pedaling.muscles.geometry"]
     code = (f"import importlib, sys\nfor m in {modules!r}: importlib.import_module(m)\n"
             "import pedaling\npedaling.solve(None, 'pinocchio'); pedaling.solve(None, 'reference')\n"
             f"print(sorted(m for m in sys.modules if m.startswith({HEAVY!r})))")

@@ -11,3 +11,12 @@ __all__ = ["COLUMNS", "Config", "ConfigError", "GeometryError", "InputDataError"
            "PedalingError", "Result", "SOLVERS", "Table", "TrialResult", "load_config",
            "make_solver", "solve", "solve_trial"]
 __version__ = "0.2.0"
+
+
+def __getattr__(name: str):
+    """`pedaling.muscles` on first use (it loads scipy.optimize, which a torque-only run never needs)."""
+    if name == "muscles":
+        import importlib
+
+        return importlib.import_module(".muscles", __name__)
+    raise AttributeError(f"module 'pedaling' has no attribute {name!r}")
