@@ -70,7 +70,11 @@ def run_static_optimization(opensim, park: Path, folder: Path) -> list[dict]:
         for c in COORDINATES:
             spline = splines.get(c)
             coords.get(c).setValue(state, spline.calcValue(opensim.Vector(1, float(t))), False)
-            coords.get(c).setSpeedValue(state, spline.calcDerivative(opensim.StdVectorInt([0]), opensim.Vector(1, float(t))))
+            # the spline's slope by a central difference (its calcDerivative takes a SWIG
+            # std::vector<int>, which ezc3d's SWIG module, once loaded, shadows)
+            h = 1e-6
+            slope = (spline.calcValue(opensim.Vector(1, float(t) + h)) - spline.calcValue(opensim.Vector(1, float(t) - h))) / (2 * h)
+            coords.get(c).setSpeedValue(state, slope)
         model.realizeVelocity(state)
         A = np.array([[muscles.get(m).computeMomentArm(state, coords.get(c)) * muscles.get(m).calcInextensibleTendonActiveFiberForce(state, 1.0)
                        for m in right] for c in LEG])
