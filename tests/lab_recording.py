@@ -45,6 +45,7 @@ class LabRecording:
     gaps: dict = field(default_factory=dict)  # key: (first frame, frames)
     angle_channels: bool = False  # also record an encoder (q1, deg, 0-360) and pedal-angle channels [deg]
     marker_shift: dict = field(default_factory=dict)  # key: (forward, up) [m] of a marker off its joint
+    force_units: str = "mV"  # or "N", "kN": the channels in those units, no calibration needed
 
     def __post_init__(self):
         self.t = np.arange(0.0, self.seconds, 1.0 / self.point_rate)
@@ -135,8 +136,9 @@ class LabRecording:
         c3d["data"]["points"] = points
         ratio = int(round(self.analog_rate / self.point_rate))
         ta = np.arange(len(self.t) * ratio) / self.analog_rate
-        channels = self.forces_at(ta) / GAIN_N_PER_MV + ZERO_MV  # mV
-        labels, units = list(CHANNELS.values()), ["mV"] * len(CHANNELS)
+        per_unit = {"mV": None, "N": 1.0, "kN": 1000.0}[self.force_units]
+        channels = self.forces_at(ta) / GAIN_N_PER_MV + ZERO_MV if per_unit is None else self.forces_at(ta) / per_unit
+        labels, units = list(CHANNELS.values()), [self.force_units] * len(CHANNELS)
         if self.angle_channels:
             q1 = 2 * math.pi * ta - math.radians(25.0)
             a = self.config.motion.foot_angle

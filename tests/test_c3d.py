@@ -3,11 +3,13 @@
 
 import math
 import tomllib
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import pedaling
+import pedaling.c3d_trial
 from pedaling.calibrate import calibrated_toml, measure
 from pedaling.cli import main
 from pedaling.config import config_from_dict
@@ -249,3 +251,99 @@ def test_the_rider_file_from_calibrate_reads_as_toml_with_units(truth, lab, tmp_
     text, _ = calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml", 70.0)
     table = tomllib.loads(text)
     assert set(table["right"]) == {"thigh", "shank", "foot"} and "pedal_offset_deg" in table["left"]["foot"]
+
+
+def test_calibrated_segments_carry_de_levas_fractions_at_the_measured_lengths(truth, lab, tmp_path):
+    from pedaling.anthropometry import DE_LEVA
+
+    rec, folder = lab
+    text, measures = calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml", 80.0)
+    table = tomllib.loads(text)
+    measured = {m.name: m.value for m in measures}
+    for s, side in (("R", "right"), ("L", "left")):
+        for segment in ("thigh", "shank"):
+            mass_pct, com_pct, rg_pct = DE_LEVA["male"][segment]
+            length = measured[f"{s}.{segment}.length"]
+            got = table[side][segment]
+            np.testing.assert_allclose(got["length"], length, rtol=1e-5)
+            np.testing.assert_allclose(got["mass"], mass_pct / 100 * 80.0, rtol=1e-5)
+            np.testing.assert_allclose(got["com"], com_pct / 100 * length, rtol=1e-5)
+            np.testing.assert_allclose(got["inertia"], mass_pct / 100 * 80.0 * (rg_pct / 100 * length) ** 2, rtol=1e-5)
+        np.testing.assert_allclose(table[side]["foot"]["com"], 0.5 * measured[f"{s}.foot.length"], rtol=1e-5)
+    assert table["rider"]["mass"] == 80.0
+    for key in ("crank_length", "hip_height", "hip_setback"):
+        np.testing.assert_allclose(table["bike"][key], measured[f"bike.{key}"], rtol=0, atol=5e-6)
+    lines = {m.name: m.line() for m in measures}
+    assert lines["R.thigh.length"].startswith("R.thigh.length") and " m   (varies " in lines["R.thigh.length"]
+    assert lines["R.foot.pedal_offset_deg"].endswith("° over the recording)")
+
+
+def test_calibrate_needs_a_body_mass_in_range(truth, lab, tmp_path):
+    from pedaling.errors import ConfigError
+
+    rec, folder = lab
+    with pytest.raises(ConfigError, match="calibrating needs the body mass"):
+        calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml")
+    with pytest.raises(ConfigError, match="--mass 7: expected 20 to 250 kg"):
+        calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml", 7.0)
+    text, _ = calibrated_toml(_mapped(truth, **{"rider.mass": 66.0}), folder / "zup.c3d", tmp_path / "r.toml")
+    assert "mass = 66  # [kg]" in text
+
+
+def _uncalibrated(truth, **values):
+    table = c3d_table()
+    config = config_from_dict({"c3d": {k: v for k, v in table.items() if k != "calibration"}})
+    return config.with_values({"motion.cadence_rpm": 60.0, **values}) if values else config.with_values({"motion.cadence_rpm": 60.0})
+
+
+@pytest.mark.parametrize("units", ["N", "kN"])
+def test_force_channels_in_newtons_or_kilonewtons_need_no_calibration(truth, tmp_path, units):
+    rec = LabRecording(truth, noise_m=0.0, pedal_marker_error_deg=0.0, force_units=units)
+    rec.write_c3d(tmp_path / "n.c3d")
+    columns = pedaling.c3d_trial.c3d_columns(tmp_path / "n.c3d", _uncalibrated(truth))
+    exact = rec.forces_at(rec.t)
+    for i, key in enumerate(("Fx_R", "Fy_R", "Fx_L", "Fy_L")):
+        # measured 0.002 N (kN): the anti-alias filter (80 Hz) on the 1000 Hz channel, float32
+        np.testing.assert_allclose(columns[key], exact[:, i], rtol=0, atol=0.2, err_msg=key)
+
+
+def test_without_pedal_markers_the_foot_angle_comes_from_ankle_and_spindle_and_the_axis_from_the_spindles(truth, tmp_path):
+    rec = LabRecording(truth, noise_m=0.0, pedal_marker_error_deg=0.0)
+    rec.write_c3d(tmp_path / "a.c3d")
+    markers = {k: v for k, v in LABELS.items() if not k.startswith("pedal_") and k != "crank_axis"}
+    config = _mapped(truth)
+    config = replace(config, c3d=replace(config.c3d, markers=markers))
+    columns = pedaling.c3d_trial.c3d_columns(tmp_path / "a.c3d", config)
+    assert "foot_angle_R_deg" in columns and "pedal_angle_R_deg" not in columns
+    # float32 millimetres: measured 2e-5°
+    np.testing.assert_allclose(np.radians(columns["foot_angle_R_deg"]), np.mod(rec.q["R"] + np.pi, 2 * np.pi) - np.pi, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(np.radians(columns["crank_angle_deg"]), np.mod(rec.q1 + np.pi, 2 * np.pi) - np.pi, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(columns["knee_marker_R_y"], rec.points["knee_R"][:, 1], rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("markers, forces, message", [
+    ({"knee_R": "RKNE"}, None, r"the crank angle needs \[c3d.markers\] spindle_R"),
+    ({"spindle_R": "RPED"}, None, r"needs crank_axis \(or spindle_R and spindle_L\)"),
+    (None, {"Fx_R": "RPedFx", "Fy_R": "RPedFy", "Fx_L": "LPedFx"}, r"\[c3d.forces\] needs Fx_R, Fy_R, Fx_L, Fy_L \(missing Fy_L\)"),
+])
+def test_an_incomplete_map_is_an_error_saying_what_is_missing(truth, lab, markers, forces, message):
+    rec, folder = lab
+    config = _mapped(truth)
+    c3d = replace(config.c3d, markers=markers if markers is not None else config.c3d.markers,
+                  forces=forces if forces is not None else config.c3d.forces)
+    with pytest.raises(InputDataError, match=message):
+        pedaling.c3d_trial.c3d_columns(folder / "zup.c3d", replace(config, c3d=c3d))
+
+
+@pytest.mark.parametrize("length, warned", [(4, False), (5, True)])
+def test_saturation_needs_five_samples_at_the_extreme_and_flatness_a_quarter_second(length, warned):
+    from pedaling.c3d_trial import _check_channel
+
+    values = np.sin(np.linspace(0, 6, 1000)) * 100.0
+    values[400:400 + length] = values.max() + 50.0
+    messages = _check_channel(values, 1000.0, 2.0, "x")
+    assert bool(messages) == warned and (not warned or "sits at its extreme 150 N for 0.005 s from t = 2.400 s" in messages[0])
+    flat = np.r_[np.sin(np.linspace(0, 6, 1000)), np.full(249, 0.3), np.sin(np.linspace(0, 6, 1000))]
+    assert _check_channel(flat, 1000.0, 0.0, "x") == []
+    flat = np.r_[np.sin(np.linspace(0, 6, 1000)), np.full(250, 0.3), np.sin(np.linspace(0, 6, 1000))]
+    assert _check_channel(flat, 1000.0, 0.0, "x") == ["force channel x is flat at 0.3 N for 0.25 s from t = 1.000 s: is the pedal connected?"]

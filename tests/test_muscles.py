@@ -315,3 +315,70 @@ def test_the_scene_page_with_muscles_holds_their_lines(default_muscles):
     assert len(with_muscles) > len(plain)
     text = b"".join(with_muscles)
     assert b"/pedaling/muscles/R/vaslat/0" in text and b"/pedaling/muscles/L/tibant/4" in text and b"muscle_legend" in text
+
+
+def _hard_problems(scale, n=200, seed=1):
+    """Seeded random box QPs far from the cycling ones: the active-set sweeps can cycle on them."""
+    rng = np.random.default_rng(seed)
+    return rng.normal(0, 1, (n, 3, 9)) * scale, rng.normal(0, 60, (n, 3))
+
+
+def _bvls(A, b, lower=0.0):
+    from scipy.optimize import lsq_linear
+
+    return np.array([lsq_linear(np.vstack([np.eye(9), A[f]]), np.concatenate([np.zeros(9), b[f]]), bounds=(lower, 1.0),
+                                method="bvls", tol=1e-14).x for f in range(len(A))])
+
+
+@pytest.mark.parametrize("scale", [1.0, 50.0, 500.0])
+def test_box_qp_equals_bvls_on_seeded_hard_problems_through_all_three_stages(scale):
+    A, b = _hard_problems(scale)
+    a, tau, counts = box_qp(A, b, 1.0)
+    np.testing.assert_allclose(a, _bvls(A, b), rtol=0, atol=1e-9)  # measured 3.7e-11 (scale 500)
+    np.testing.assert_allclose(tau, b - np.einsum("fki,fi->fk", A, a), rtol=0, atol=1e-12)
+    H, g = objective_terms(A, b, 1.0)
+    assert kkt_residual(H, g, a, 0.0, 1.0).max() <= 1e-12
+    if scale == 1.0:
+        assert counts == {"active_set_sweeps": counts["active_set_sweeps"], "newton_frames": 0, "bvls_frames": 0}
+        assert counts["active_set_sweeps"] <= 4
+    else:
+        assert counts["newton_frames"] > 0  # these need the projected Newton steps
+
+
+def test_each_stage_alone_reaches_the_optimum():
+    from pedaling.muscles.optimisation import TOLERANCE, _active_set, _projected_newton
+
+    A, b = _hard_problems(1.0)
+    H, g = objective_terms(A, b, 1.0)
+    lower, upper = np.zeros((200, 9)), np.ones((200, 9))
+    a, settled, sweeps = _active_set(H, g, lower, upper)
+    assert settled.all() and sweeps <= 4 and kkt_residual(H, g, a, lower, upper).max() <= TOLERANCE
+    A, b = _hard_problems(50.0)
+    H, g = objective_terms(A, b, 1.0)
+    start = np.full((200, 9), 0.5)
+    a = _projected_newton(H, g, start.copy(), lower, upper)
+    np.testing.assert_allclose(a, _bvls(A, b), rtol=0, atol=1e-9)
+
+
+def test_a_lower_bound_other_than_zero_holds_and_the_reserve_weight_enters_squared():
+    A, b = _hard_problems(50.0, n=40, seed=4)
+    a, _, _ = box_qp(A, b, 1.0, lower=0.01)
+    assert a.min() >= 0.01 and np.isclose(a.min(), 0.01)
+    np.testing.assert_allclose(a, _bvls(A, b, lower=0.01), rtol=0, atol=1e-9)
+    H, g = objective_terms(A[:1], b[:1], 2.0)
+    np.testing.assert_allclose(H[0], np.eye(9) + A[0].T @ A[0] / 4.0, rtol=1e-14)
+    np.testing.assert_allclose(g[0], -A[0].T @ b[0] / 4.0, rtol=1e-14)
+
+
+def test_kkt_residual_measures_each_kind_of_violation():
+    H = np.eye(2)[None]
+    lower, upper = np.zeros((1, 2)), np.ones((1, 2))
+    # min ½|a|² + g·a: a = clip(−g); with g = (−0.5, 2): a* = (0.5, 0)
+    g = np.array([[-0.5, 2.0]])
+    assert kkt_residual(H, g, np.array([[0.5, 0.0]]), lower, upper)[0] == 0.0
+    np.testing.assert_allclose(kkt_residual(H, g, np.array([[0.4, 0.0]]), lower, upper), 0.1 / 1.5, rtol=1e-12)  # free gradient
+    g = np.array([[-3.0, 0.5]])  # a* = (1, 0): at the upper bound the gradient −2 < 0 is right
+    assert kkt_residual(H, g, np.array([[1.0, 0.0]]), lower, upper)[0] == 0.0
+    np.testing.assert_allclose(kkt_residual(H, np.array([[0.5, 0.5]]), np.array([[1.0, 0.0]]), lower, upper), 1.5 / 1.5, rtol=1e-12)
+    np.testing.assert_allclose(kkt_residual(H, np.array([[-0.5, -0.5]]), np.array([[0.5, 0.0]]), lower, upper), 0.5 / 1.5, rtol=1e-12)
+    np.testing.assert_allclose(kkt_residual(H, np.array([[-1.2, 0.0]]), np.array([[1.2, 0.0]]), lower, upper), 0.2, rtol=1e-12)

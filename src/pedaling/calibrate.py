@@ -92,8 +92,9 @@ def _inertial(lengths: dict, mass: float, sex: str) -> dict:
 
 def calibrated_toml(config, path: str | Path, out: Path, mass: float | None = None) -> tuple[str, list[Measure]]:
     """(The text of a layered config that extends `config`'s file with the measured rider and bike,
-    the measures); `mass` [kg] beats the config's [rider] mass."""
-    mass = mass if mass is not None else config.rider.mass
+    the measures); `mass` [kg] beats a [rider] mass the user's config sets."""
+    if mass is None and config.layers.reader().set_by_user("rider", "mass"):
+        mass = config.rider.mass  # the user's, not the embedded default rider's
     if mass is None:
         raise ConfigError("calibrating needs the body mass: --mass KG, or [rider] mass in the config")
     if not 20.0 <= mass <= 250.0:
