@@ -166,10 +166,22 @@ def test_muscle_arms_have_the_anatomical_signs(default_muscles):
 
 
 def test_a_pose_outside_the_fitted_range_is_a_warning_with_crank_angles(default_muscles):
+    import warnings
+
     config, result, _ = default_muscles
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the default case stays inside the fitted range
+        pedaling.muscles.solve(result, config)
     low = config.with_values({"bike.hip_height": config.bike.hip_height - 0.12})
-    with pytest.warns(PlausibilityWarning, match=r"muscles, R: Park's knee coordinate leaves the fitted 10..125° .* at crank angle"):
-        pedaling.muscles.solve(pedaling.solve(low, "reference"), low)
+    low_result = pedaling.solve(low, "reference")
+    knee = low_result["knee_flexion_R_deg"] + park_muscles().coordinate_offsets_deg["knee"]
+    with pytest.warns(PlausibilityWarning) as caught:
+        pedaling.muscles.solve(low_result, low)
+    text = [str(w.message) for w in caught if "R: Park's knee" in str(w.message)]
+    assert len(text) == 1
+    assert f"leaves the fitted 10..125° (from {knee.min():.1f} to {knee.max():.1f}°) at crank angle" in text[0]
+    outside = np.flatnonzero(knee > 125.0)
+    assert f"{low_result['crank_angle_deg'][outside[0]]:.0f}°" in text[0]
 
 
 def test_curves_equal_opensims_degroote_fregly_functions():
@@ -382,3 +394,27 @@ def test_kkt_residual_measures_each_kind_of_violation():
     np.testing.assert_allclose(kkt_residual(H, np.array([[0.5, 0.5]]), np.array([[1.0, 0.0]]), lower, upper), 1.5 / 1.5, rtol=1e-12)
     np.testing.assert_allclose(kkt_residual(H, np.array([[-0.5, -0.5]]), np.array([[0.5, 0.0]]), lower, upper), 0.5 / 1.5, rtol=1e-12)
     np.testing.assert_allclose(kkt_residual(H, np.array([[-1.2, 0.0]]), np.array([[1.2, 0.0]]), lower, upper), 0.2, rtol=1e-12)
+
+
+def test_musculotendon_velocity_is_the_time_derivative_of_its_length(default_muscles):
+    config, result, _ = default_muscles
+    state, _, _ = muscle_state(result, config, "L")
+    t = result["time_s"]
+    for m in MUSCLE_NAMES:
+        l, v = state[m]["l"], state[m]["v"]
+        central = (l[2:] - l[:-2]) / (t[2:] - t[:-2])
+        scale = np.abs(v).max()
+        assert scale > 0.01, m  # every muscle changes length over the cycle [m/s]
+        np.testing.assert_allclose(central, v[1:-1], rtol=0, atol=2e-3 * scale, err_msg=m)  # O(h²) of a 1° step
+
+
+def test_a_faster_cadence_lowers_the_shortening_muscles_capacity(default_muscles):
+    config, result, _ = default_muscles
+    slow, _, _ = muscle_state(result, config, "R")
+    fast_result = pedaling.solve(config.with_values({"motion.cadence_rpm": 90.0}), "reference")
+    fast, _, _ = muscle_state(fast_result, config, "R")
+    for m in MUSCLE_NAMES:
+        shortening = slow[m]["v"] < -1e-3
+        assert (fast[m]["Fmax"][shortening] < slow[m]["Fmax"][shortening]).all(), m
+        lengthening = slow[m]["v"] > 1e-3
+        assert (fast[m]["Fmax"][lengthening] > slow[m]["Fmax"][lengthening]).all(), m

@@ -243,3 +243,22 @@ def test_default_cutoff_is_the_eighth_harmonic_of_the_measured_cadence_with_a_10
     trial = pedaling.solve_trial(default_config.with_values({"pedal_forces.cadence_rpm": rpm}), path, "reference")
     np.testing.assert_allclose(trial.cutoff_hz, cutoff, rtol=1e-9)
     np.testing.assert_allclose(trial.cycles.cadence_rpm, rpm, rtol=1e-6)
+
+
+def test_each_revolution_as_a_result_equals_its_row_of_the_resampled_columns(default_config, drifting_trial):
+    from pedaling.cycles import Revolutions
+
+    samples = pedaling.solve_trial(default_config, drifting_trial, "reference").samples
+    revolutions = Revolutions(samples, 1.0)
+    assert len(revolutions) >= 3
+    for k in range(len(revolutions)):
+        cycle = revolutions.cycle(k)
+        assert "cycle" not in cycle.names and "crank_angle_cycle_deg" not in cycle.names
+        np.testing.assert_array_equal(cycle["crank_angle_deg"], np.arange(0.0, 361.0, 1.0))
+        assert cycle["time_s"][0] == 0.0
+        np.testing.assert_allclose(cycle["time_s"][-1], 60.0 / revolutions.cadence_rpm[k], rtol=1e-12)
+        # q1 runs 0 to 2π in every revolution (measured: the Lagrange interpolation's 1e-13 rad)
+        np.testing.assert_allclose(cycle["q1"], np.radians(cycle["crank_angle_deg"]), rtol=0, atol=1e-9)
+        for name in ("M_knee_R", "theta5", "Fy_L", "time_s"):
+            np.testing.assert_allclose(cycle[name], revolutions.column(name)[k], rtol=0, atol=1e-12, err_msg=name)
+        assert cycle.solver == samples.solver

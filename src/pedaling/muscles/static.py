@@ -47,8 +47,8 @@ def _range_warnings(q: np.ndarray, result, side: str, model) -> list[str]:
 
 
 def muscle_state(result, config, side: str):
-    """Per muscle of one side: {name: dict(l, r (N, 3), Fmax, Fpas)} [m, m, N, N], Park's q, and
-    our joint angles."""
+    """Per muscle of one side: {name: dict(l [m], v = dl/dt [m/s], r (N, 3) [m], Fmax [N], Fpas [N])},
+    Park's q [rad], and our joint angles [deg]."""
     model = park_muscles()
     q, dq, angles = _park_coordinates(result, config, side, model)
     settings = config.muscles
@@ -62,14 +62,15 @@ def muscle_state(result, config, side: str):
         width = l_opt * np.sin(m.pennation_at_optimal)
         fibre = np.sqrt((length - l_slack) ** 2 + width**2)
         cos_alpha = (length - l_slack) / fibre
-        v_fibre = np.einsum("fj,fj->f", dl, dq) * cos_alpha
+        v_mtu = np.einsum("fj,fj->f", dl, dq)
+        v_fibre = v_mtu * cos_alpha
         norm_length, norm_velocity = fibre / l_opt, v_fibre / (m.max_contraction_velocity * l_opt)
         along = cos_alpha if settings.capacity == "tendon" else 1.0
         f_max = m.max_isometric_force * active_force_length(norm_length, m.active_force_width_scale) * force_velocity(norm_velocity) * along
         f_pas = (m.max_isometric_force * (passive_force_length(norm_length, m.passive_fiber_strain_at_one_norm_force)
                                           + m.fiber_damping * norm_velocity) * along) if settings.passive else np.zeros(len(q))
         arms = np.column_stack([ARM_SIGN[j] * -dl[:, k] for k, j in enumerate(PARK_COORDINATES)])
-        out[m.name] = dict(l=length, r=arms, Fmax=f_max, Fpas=f_pas)
+        out[m.name] = dict(l=length, v=v_mtu, r=arms, Fmax=f_max, Fpas=f_pas)
     return out, q, angles
 
 
