@@ -216,3 +216,28 @@ def test_the_per_cycle_summary_text_is_laid_out_as_documented():
     assert lines[2] == f"{'hip_R':<16}{'11.00 ± 1.41':>18}{'-5.00 ± 1.41':>18}{'4.00 ± 1.41':>17}{'-1.00 ± 0.00':>17}"
     assert len(lines) == 8 and lines[-1].startswith("ankle_L ")
     assert format_per_cycle(Table({"cycle": np.array([])})) == "no complete revolution"
+
+
+def test_peaks_are_the_signed_extremes_of_each_anatomical_moment_and_the_largest_loads(default_config):
+    import pedaling
+    from pedaling.metrics import peaks
+
+    result = pedaling.solve(default_config, "reference")
+    theta = np.radians(result["crank_angle_deg"])
+    extra = {}
+    for s, shift in (("R", 0.0), ("L", np.pi)):
+        extra[f"knee_extension_{s}"] = 10.0 * np.sin(theta + shift) + 3.0
+        extra[f"hip_extension_{s}"] = 5.0 * np.cos(theta + shift) - 1.0
+        extra[f"ankle_plantarflexion_{s}"] = 2.0 * np.sin(2 * theta + shift) + 4.0
+        extra[f"knee_compression_{s}"] = -500.0 * np.cos(theta) - 100.0  # largest in size: −600 at 0° (400 at 180°)
+        extra[f"knee_shear_{s}"] = 30.0 * np.sin(theta)
+    p = peaks(result.with_columns(extra))
+    assert (p["peak_extensor_knee_R_Nm"], p["peak_extensor_knee_R_at_deg"]) == (13.0, 90.0)
+    assert (p["peak_flexor_knee_R_Nm"], p["peak_flexor_knee_R_at_deg"]) == (-7.0, 270.0)
+    assert (p["peak_extensor_knee_L_Nm"], p["peak_extensor_knee_L_at_deg"]) == (13.0, 270.0)
+    assert (p["peak_extensor_hip_R_Nm"], p["peak_extensor_hip_R_at_deg"]) == (4.0, 0.0)
+    assert (p["peak_flexor_hip_R_Nm"], p["peak_flexor_hip_R_at_deg"]) == (-6.0, 180.0)
+    assert p["peak_extensor_ankle_R_Nm"] == 6.0 and p["peak_extensor_ankle_R_at_deg"] == 45.0
+    assert p["peak_flexor_ankle_R_Nm"] == 2.0 and p["peak_flexor_ankle_R_at_deg"] == 135.0  # never flexor: its least extensor
+    assert p["peak_knee_compression_R_N"] == -600.0 and p["peak_knee_shear_R_N"] == 30.0
+    np.testing.assert_allclose(p["peak_ankle_compression_R_N"], result["ankle_compression_R"][np.argmax(np.abs(result["ankle_compression_R"]))])
