@@ -262,3 +262,21 @@ def test_each_revolution_as_a_result_equals_its_row_of_the_resampled_columns(def
         for name in ("M_knee_R", "theta5", "Fy_L", "time_s"):
             np.testing.assert_allclose(cycle[name], revolutions.column(name)[k], rtol=0, atol=1e-12, err_msg=name)
         assert cycle.solver == samples.solver
+
+
+def test_per_cycle_table_makes_its_own_revolutions_and_writes_six_digits(default_config, drifting_trial, tmp_path):
+    from pedaling.cycles import Revolutions
+    from pedaling.per_cycle import per_cycle_table
+
+    samples = pedaling.solve_trial(default_config, drifting_trial, "reference").samples
+    own = per_cycle_table(samples)
+    given = per_cycle_table(samples, 1.0, Revolutions(samples, 1.0))
+    assert own.names == given.names and len(own) >= 3
+    for name in own.names:
+        np.testing.assert_array_equal(own[name], given[name], err_msg=name)
+    assert own["cycle"].dtype == float and own["start_s"].dtype == float
+    np.testing.assert_array_equal(own["cycle"], np.arange(len(own), dtype=float))
+    own.to_csv(tmp_path / "per_cycle.csv")
+    rows = [line.split(",") for line in (tmp_path / "per_cycle.csv").read_text().splitlines()[1:]]
+    digits = [len(cell.lstrip("-").replace(".", "").split("e")[0].lstrip("0")) for row in rows for cell in row if cell]
+    assert max(digits) == 6  # summary tables: six significant digits
