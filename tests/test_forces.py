@@ -157,3 +157,18 @@ def test_a_force_file_changed_on_disk_is_read_again(default_config, tmp_path):
     os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))
     second = pedal_forces_from_csv(path, motion, OFFSETS, "pedal")
     assert not np.array_equal(first, second)
+
+
+def test_global_to_pedal_frame_inverts_pedal_frame_to_global_and_reads_a_level_pedal():
+    from pedaling.forces import global_to_pedal_frame, pedal_frame_to_global
+
+    rng = np.random.default_rng(11)
+    fx, fy, phi = rng.normal(0, 200, 50), rng.normal(0, 200, 50), rng.uniform(0, 2 * np.pi, 50)
+    fn, ft = global_to_pedal_frame(fx, fy, phi)
+    back = pedal_frame_to_global(fn, ft, phi)
+    np.testing.assert_allclose(back[0], fx, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(back[1], fy, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(np.hypot(fn, ft), np.hypot(fx, fy), rtol=1e-13)
+    # a level pedal (platform at 90°): pushing down is Fn > 0, pushing forward is Ft > 0 (CONVENTIONS)
+    np.testing.assert_allclose(global_to_pedal_frame(0.0, -300.0, np.pi / 2), (300.0, 0.0), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(global_to_pedal_frame(40.0, 0.0, np.pi / 2), (0.0, 40.0), rtol=0, atol=1e-12)

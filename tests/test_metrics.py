@@ -241,3 +241,37 @@ def test_peaks_are_the_signed_extremes_of_each_anatomical_moment_and_the_largest
     assert p["peak_flexor_ankle_R_Nm"] == 2.0 and p["peak_flexor_ankle_R_at_deg"] == 135.0  # never flexor: its least extensor
     assert p["peak_knee_compression_R_N"] == -600.0 and p["peak_knee_shear_R_N"] == 30.0
     np.testing.assert_allclose(p["peak_ankle_compression_R_N"], result["ankle_compression_R"][np.argmax(np.abs(result["ankle_compression_R"]))])
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_cycle_table_of_one_or_two_cycles_uses_ddof_0_or_1_and_leaves_out_the_sample_index_columns(n):
+    per_turn = 720
+    q1 = np.arange(n * per_turn + 1) * (2 * math.pi / per_turn)
+    k = np.minimum(np.floor(q1 / (2 * math.pi)), n - 1)
+    shape = 3 + np.cos(q1)
+    columns = {name: np.zeros(q1.size) for name in COLUMNS}
+    columns.update(crank_angle_deg=np.degrees(q1), time_s=q1 / (2 * math.pi), q1=q1, dq1=np.full(q1.size, 2 * math.pi),
+                   M_knee_R=shape * (1 + 0.1 * k), cycle=k, crank_angle_cycle_deg=np.degrees(q1 % (2 * math.pi)))
+    table = cycle_table(Result(columns))  # the default 1° grid
+    assert table.count == n and len(table.crank_angle_deg) == 361
+    assert "cycle" not in table.mean and "crank_angle_cycle_deg" not in table.mean
+    np.testing.assert_array_equal(table.sd["crank_angle_deg"], np.zeros(361))
+    grid_shape = 3 + np.cos(np.radians(table.crank_angle_deg))
+    expected_sd = 0.0 if n == 1 else 0.1 / math.sqrt(2)  # two values v and 1.1 v: |0.1 v| / √2 with ddof 1
+    np.testing.assert_allclose(table.sd["M_knee_R"][:-1], (grid_shape * expected_sd)[:-1], rtol=1e-9, atol=1e-12)
+
+
+def test_report_puts_the_cadence_first_and_shares_and_balances_in_percent(default_config):
+    import pedaling
+    from pedaling.metrics import report, summary
+
+    result = pedaling.solve(default_config.with_values({"motion.cadence_rpm": 72.5}), "reference")
+    r, s = report(result), summary(result)
+    assert next(iter(r)) == "cadence_rpm"
+    np.testing.assert_allclose(r["cadence_rpm"], 72.5, rtol=1e-12)
+    shares = [k for k in s if k.startswith(("share_", "balance_"))]
+    assert any(k.startswith("share_") for k in shares) and any(k.startswith("balance_") for k in shares)
+    for k in shares:
+        assert k not in r and r[f"{k}_pct"] == 100 * s[k]
+    others = [k for k in s if k not in shares]
+    assert others and all(r[k] == s[k] for k in others)
