@@ -29,6 +29,7 @@ def _run(argv, capsys):
 @pytest.mark.parametrize("case,message", [
     ("milliseconds", "time_s runs 0 to 3999 with a cadence of 0.0314 rpm: it looks like milliseconds; give the time in seconds"),
     ("radians", "crank_angle_deg runs 0 to 6.28: it looks like radians; give the crank angle in degrees"),
+    ("unwrapped radians", "crank_angle_deg runs 0 to 13.1: it looks like radians; give the crank angle in degrees"),
 ])
 def test_a_trial_in_the_wrong_units_names_the_unit(tmp_path, capsys, case, message):
     t = np.arange(0.0, 4.0, 1e-3)
@@ -36,8 +37,10 @@ def test_a_trial_in_the_wrong_units_names_the_unit(tmp_path, capsys, case, messa
     forces = default_pedal_forces(q1)
     if case == "milliseconds":
         path = _trial(tmp_path / "t.csv", t * 1000, np.degrees(q1) % 360, forces)
-    else:
+    elif case == "radians":
         path = _trial(tmp_path / "t.csv", t, q1 % (2 * math.pi), forces)
+    else:
+        path = _trial(tmp_path / "t.csv", t, q1, forces)
     out = tmp_path / "keep.csv"
     out.write_text("earlier\n")
     code, _, err = _run(["solve", "--trial", str(path), "--out", str(out)], capsys)
