@@ -46,6 +46,7 @@ class LabRecording:
     angle_channels: bool = False  # also record an encoder (q1, deg, 0-360) and pedal-angle channels [deg]
     marker_shift: dict = field(default_factory=dict)  # key: (forward, up) [m] of a marker off its joint
     force_units: str = "mV"  # or "N", "kN": the channels in those units, no calibration needed
+    pedal_frame: bool = False  # record Fn, Ft (the pedal platform's components) instead of Fx, Fy
 
     def __post_init__(self):
         self.t = np.arange(0.0, self.seconds, 1.0 / self.point_rate)
@@ -81,6 +82,21 @@ class LabRecording:
 
     def forces_at(self, t: np.ndarray) -> np.ndarray:
         return default_pedal_forces(2 * math.pi * t - math.radians(25.0))
+
+    def channel_forces(self, t: np.ndarray) -> np.ndarray:
+        """What the pedals record at times t: global Fx, Fy, or Fn, Ft in the true platform frame."""
+        forces = self.forces_at(t)
+        if not self.pedal_frame:
+            return forces
+        from pedaling.forces import global_to_pedal_frame
+
+        q1 = 2 * math.pi * t - math.radians(25.0)
+        a, offsets = self.config.motion.foot_angle, pedal_offsets(self.config)
+        out = np.empty_like(forces)
+        for k, (s, shift) in enumerate((("R", 0.0), ("L", math.pi))):
+            platform = foot_angle_curve(a, q1 + shift, 0.0, 0.0)[0] - math.radians(offsets[s])  # φp = q − offset
+            out[:, 2 * k], out[:, 2 * k + 1] = global_to_pedal_frame(forces[:, 2 * k], forces[:, 2 * k + 1], platform)
+        return out
 
     def csv_trial_columns(self) -> dict:
         """The same trial as trial.py's columns: true crank and pedal angles, forces at the frames."""
@@ -137,7 +153,8 @@ class LabRecording:
         ratio = int(round(self.analog_rate / self.point_rate))
         ta = np.arange(len(self.t) * ratio) / self.analog_rate
         per_unit = {"mV": None, "N": 1.0, "kN": 1000.0}[self.force_units]
-        channels = self.forces_at(ta) / GAIN_N_PER_MV + ZERO_MV if per_unit is None else self.forces_at(ta) / per_unit
+        recorded = self.channel_forces(ta)
+        channels = recorded / GAIN_N_PER_MV + ZERO_MV if per_unit is None else recorded / per_unit
         labels, units = list(CHANNELS.values()), [self.force_units] * len(CHANNELS)
         if self.angle_channels:
             q1 = 2 * math.pi * ta - math.radians(25.0)

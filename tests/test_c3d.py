@@ -347,3 +347,21 @@ def test_saturation_needs_five_samples_at_the_extreme_and_flatness_a_quarter_sec
     assert _check_channel(flat, 1000.0, 0.0, "x") == []
     flat = np.r_[np.sin(np.linspace(0, 6, 1000)), np.full(250, 0.3), np.sin(np.linspace(0, 6, 1000))]
     assert _check_channel(flat, 1000.0, 0.0, "x") == ["force channel x is flat at 0.3 N for 0.25 s from t = 1.000 s: is the pedal connected?"]
+
+
+def test_pedal_frame_channels_are_turned_by_the_measured_platform_and_give_the_global_result(truth, tmp_path):
+    plain = LabRecording(truth, noise_m=0.0, pedal_marker_error_deg=0.0)
+    plain.write_c3d(tmp_path / "global.c3d")
+    framed = LabRecording(truth, noise_m=0.0, pedal_marker_error_deg=0.0, pedal_frame=True)
+    framed.write_c3d(tmp_path / "pedal.c3d")
+    table = c3d_table()
+    pedal_map = {"Fn_R": "RPedFx", "Ft_R": "RPedFy", "Fn_L": "LPedFx", "Ft_L": "LPedFy"}  # the same channels, now Fn, Ft
+    config = _mapped(truth)
+    pedal = replace(config, c3d=replace(config.c3d, forces=pedal_map,
+                                        calibration={k: tuple(table["calibration"]["Fx_R"]) for k in pedal_map}))
+    a = pedaling.solve_trial(config, tmp_path / "global.c3d", "reference").samples
+    b = pedaling.solve_trial(pedal, tmp_path / "pedal.c3d", "reference").samples
+    for name in ("Fx_R", "Fy_R", "Fx_L", "Fy_L", "M_knee_R", "M_hip_L"):
+        # measured at most 1.1e-3 N and 5e-4 N·m: the platform angle read from float32 marker positions
+        np.testing.assert_allclose(b[name], a[name], rtol=0, atol=0.01, err_msg=name)
+    assert np.abs(a["Fy_R"]).max() > 100.0
