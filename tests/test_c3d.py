@@ -66,6 +66,8 @@ def test_calibration_recovers_segment_lengths_hip_crank_and_the_crooked_pedal_ma
         # the markers stand 2° off the platform: the offset measured is the true one less 2°
         np.testing.assert_allclose(measured[f"{s}.foot.pedal_offset_deg"].value, leg.pedal_offset_deg - 2.0, rtol=0, atol=0.3)
         assert 2e-3 < measured[f"{s}.thigh.length"].spread < 10e-3  # 1 mm noise on two markers spreads a distance by mm
+        assert measured[f"{s}.foot.pedal_offset_deg"].unit == "deg" and measured[f"{s}.thigh.length"].unit == "m"
+    assert 1e-3 < measured["bike.hip_height"].spread < 10e-3  # over the frames (both hips averaged in each)
     for key in ("hip_height", "hip_setback", "crank_length"):
         np.testing.assert_allclose(measured[f"bike.{key}"].value, getattr(truth.bike, key), rtol=0, atol=2e-3)
 
@@ -271,6 +273,14 @@ def test_calibrated_segments_carry_de_levas_fractions_at_the_measured_lengths(tr
             np.testing.assert_allclose(got["inertia"], mass_pct / 100 * 80.0 * (rg_pct / 100 * length) ** 2, rtol=1e-5)
         np.testing.assert_allclose(table[side]["foot"]["com"], 0.5 * measured[f"{s}.foot.length"], rtol=1e-5)
     assert table["rider"]["mass"] == 80.0
+    assert text.startswith("# pedaling calibrate: the rider and bike measured from zup.c3d\n# (medians over the recording; edit any value)\n")
+    units = {"length": "m", "mass": "kg", "com": "m", "inertia": "kg·m²", "pedal_offset_deg": "deg"}
+    in_legs = False
+    for line in text.splitlines():
+        in_legs = in_legs or line.startswith("[right.")
+        if in_legs and " = " in line:
+            key = line.split(" = ")[0]
+            assert line.endswith(f"# [{units[key]}]"), line
     for key in ("crank_length", "hip_height", "hip_setback"):
         np.testing.assert_allclose(table["bike"][key], measured[f"bike.{key}"], rtol=0, atol=5e-6)
     lines = {m.name: m.line() for m in measures}
@@ -282,8 +292,14 @@ def test_calibrate_needs_a_body_mass_in_range(truth, lab, tmp_path):
     from pedaling.errors import ConfigError
 
     rec, folder = lab
-    with pytest.raises(ConfigError, match="calibrating needs the body mass"):
+    with pytest.raises(ConfigError) as info:
         calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml")
+    assert str(info.value) == "calibrating needs the body mass: --mass KG, or [rider] mass in the config"
+    for edge in (20.0, 250.0):
+        calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml", edge)
+    for outside in (19.99, 250.01):
+        with pytest.raises(ConfigError, match="expected 20 to 250 kg"):
+            calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml", outside)
     with pytest.raises(ConfigError, match="--mass 7: expected 20 to 250 kg"):
         calibrated_toml(_mapped(truth), folder / "zup.c3d", tmp_path / "r.toml", 7.0)
     text, _ = calibrated_toml(_mapped(truth, **{"rider.mass": 66.0}), folder / "zup.c3d", tmp_path / "r.toml")
@@ -365,3 +381,26 @@ def test_pedal_frame_channels_are_turned_by_the_measured_platform_and_give_the_g
         # measured at most 1.1e-3 N and 5e-4 N·m: the platform angle read from float32 marker positions
         np.testing.assert_allclose(b[name], a[name], rtol=0, atol=0.01, err_msg=name)
     assert np.abs(a["Fy_R"]).max() > 100.0
+
+
+def test_the_force_channels_are_low_passed_before_sampling_at_the_marker_frames(truth, tmp_path, monkeypatch):
+    rec = LabRecording(truth, noise_m=0.0, pedal_marker_error_deg=0.0, force_units="N")
+    exact = rec.forces_at
+    # 20 N at 333 Hz on every channel: sampled at 200 Hz unfiltered it would alias to 67 Hz at full size
+    monkeypatch.setattr(rec, "forces_at", lambda t: exact(t) + 20.0 * np.sin(2 * np.pi * 333.0 * t)[:, None])
+    rec.write_c3d(tmp_path / "hf.c3d")
+    columns = pedaling.c3d_trial.c3d_columns(tmp_path / "hf.c3d", _uncalibrated(truth))
+    inner = slice(50, -50)  # away from the filter's ends
+    for i, key in enumerate(("Fx_R", "Fy_R", "Fx_L", "Fy_L")):
+        np.testing.assert_allclose(columns[key][inner], exact(rec.t)[inner, i], rtol=0, atol=0.5, err_msg=key)
+
+
+def test_one_pedal_marker_alone_is_not_a_platform_and_a_missing_encoder_is_named(truth, lab):
+    rec, folder = lab
+    config = _mapped(truth)
+    markers = {k: v for k, v in config.c3d.markers.items() if k != "pedal_toe_R"}
+    columns = pedaling.c3d_trial.c3d_columns(folder / "zup.c3d", replace(config, c3d=replace(config.c3d, markers=markers)))
+    assert "foot_angle_R_deg" in columns and "pedal_angle_R_deg" not in columns and "pedal_angle_L_deg" in columns
+    encoder = replace(config, c3d=replace(config.c3d, crank_angle_channel="Encoder"))
+    with pytest.raises(InputDataError, match=r"no analog channel labelled 'Encoder' \(\[c3d\] crank_angle_channel\); the file has"):
+        pedaling.c3d_trial.c3d_columns(folder / "zup.c3d", encoder)
