@@ -418,3 +418,32 @@ def test_a_faster_cadence_lowers_the_shortening_muscles_capacity(default_muscles
         assert (fast[m]["Fmax"][shortening] < slow[m]["Fmax"][shortening]).all(), m
         lengthening = slow[m]["v"] > 1e-3
         assert (fast[m]["Fmax"][lengthening] > slow[m]["Fmax"][lengthening]).all(), m
+
+
+def test_on_face_solves_the_problem_with_the_fixed_activations_at_their_bounds():
+    from pedaling.muscles.optimisation import _on_face
+
+    A, b = _hard_problems(3.0, n=5, seed=9)
+    H, g = objective_terms(A, b, 1.0)
+    fixed = np.zeros((5, 9), dtype=bool)
+    fixed[:, [1, 4, 7]] = True
+    bound = np.where(fixed, 0.3, 0.0)
+    a = _on_face(H, g, fixed, bound)
+    free = ~fixed[0]
+    for f in range(5):
+        expected = np.linalg.solve(H[f][np.ix_(free, free)], -g[f][free] - H[f][np.ix_(free, fixed[0])] @ bound[f][fixed[0]])
+        np.testing.assert_allclose(a[f][free], expected, rtol=1e-12, atol=1e-14)
+        np.testing.assert_array_equal(a[f][fixed[0]], 0.3)
+
+
+def test_the_active_set_sweeps_alone_honour_a_lower_bound_and_count_their_sweeps():
+    from pedaling.muscles.optimisation import _active_set
+
+    A, b = _hard_problems(1.0, n=50, seed=2)
+    H, g = objective_terms(A, b, 1.0)
+    lower, upper = np.full((50, 9), 0.01), np.ones((50, 9))
+    a, settled, sweeps = _active_set(H, g, lower, upper)
+    assert settled.all() and sweeps == 2  # measured
+    np.testing.assert_allclose(a, _bvls(A, b, lower=0.01), rtol=0, atol=1e-10)
+    _, _, counts = box_qp(*_hard_problems(1.0), 1.0)
+    assert counts == {"active_set_sweeps": 2, "newton_frames": 0, "bvls_frames": 0}  # measured
