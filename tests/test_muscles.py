@@ -447,3 +447,57 @@ def test_the_active_set_sweeps_alone_honour_a_lower_bound_and_count_their_sweeps
     np.testing.assert_allclose(a, _bvls(A, b, lower=0.01), rtol=0, atol=1e-10)
     _, _, counts = box_qp(*_hard_problems(1.0), 1.0)
     assert counts == {"active_set_sweeps": 2, "newton_frames": 0, "bvls_frames": 0}  # measured
+
+
+def test_capacities_at_rest_equal_opensims_rigid_tendon_degroote_fregly_muscles():
+    """Our F^max and F^pas of the default poses held still, against OpenSim 4.6's conversion of
+    Park's muscles to DeGrooteFregly2016Muscle with a rigid tendon at full activation, at the same
+    Park coordinates: the path polynomials' 0.1 mm are the difference. (In motion OpenSim's own
+    lengthening speed differs from Σ ∂l/∂q q̇ where paths wrap, up to 12 mm/s for gasmed here; our
+    speed is the derivative of our length, checked above.)"""
+    opensim = pytest.importorskip("opensim")
+    if not PARK.is_dir():
+        pytest.skip("../shared is not here")
+    from pedaling.muscles.static import _park_coordinates
+
+    config = pedaling.load_config()
+    still = pedaling.solve(config.with_values({"motion.cadence_rpm": 0.0}), "reference")
+    state_ours, _, _ = muscle_state(still, config, "R")
+    q, dq, _ = _park_coordinates(still, config, "R", park_muscles())
+    assert not dq.any()
+    model = opensim.Model(str(PARK / "Pedaling_Model.osim"))
+    opensim.DeGrooteFregly2016Muscle.replaceMuscles(model)
+    for i in range(model.getMuscles().getSize()):
+        muscle = opensim.DeGrooteFregly2016Muscle.safeDownCast(model.getMuscles().get(i))
+        muscle.set_ignore_tendon_compliance(True)
+        muscle.set_ignore_activation_dynamics(True)
+    state = model.initSystem()
+    coords = model.getCoordinateSet()
+    worst = {}
+    for f in range(0, len(still), 10):
+        for j, name in enumerate(("hip_flexion_r", "knee_angle_r", "ankle_angle_r")):
+            coords.get(name).setValue(state, float(q[f, j]), False)
+            coords.get(name).setSpeedValue(state, 0.0)
+        model.realizeVelocity(state)
+        dgf = {m.name: opensim.DeGrooteFregly2016Muscle.safeDownCast(model.getMuscles().get(m.park_name)) for m in park_muscles().muscles}
+        for muscle in dgf.values():
+            muscle.setActivation(state, 1.0)
+        model.realizeDynamics(state)
+        for m in park_muscles().muscles:
+            f0 = m.max_isometric_force
+            active = abs(state_ours[m.name]["Fmax"][f] - dgf[m.name].getActiveFiberForceAlongTendon(state)) / f0
+            passive = abs(state_ours[m.name]["Fpas"][f] - dgf[m.name].getPassiveFiberForceAlongTendon(state)) / f0
+            worst[m.name] = np.maximum(worst.get(m.name, 0.0), [active, passive])
+    for name, (active, passive) in worst.items():
+        assert active < 0.01 and passive < 0.001, (name, active, passive)  # measured at most 0.0062 and 0.0006 F0 (recfem)
+
+
+def test_muscles_solved_in_chunks_equal_one_solve(default_muscles):
+    config, result, table = default_muscles
+    chunked = pedaling.muscles.solve(result, config, chunk=100)
+    assert chunked.names == table.names
+    for name in table.names:
+        np.testing.assert_array_equal(chunked[name], table[name], err_msg=name)
+    calls = []
+    pedaling.muscles.solve(result, config, progress=lambda done, total: calls.append((done, total)), chunk=150)
+    assert calls == [(150, 361), (300, 361), (361, 361)]
