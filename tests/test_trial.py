@@ -114,11 +114,11 @@ def _bad(tmp_path, t, q1, forces=None, **kw):
 
 
 @pytest.mark.parametrize("case,message", [
-    ("short", "too short: it holds no full revolution"),
+    ("short", "too short: it holds no full revolution from one top dead centre of the right pedal to the next (324° in all)"),
     ("gap", "gap of 0.051 s in time_s at row 1002 (t = 0.999 s"),
     ("backwards", "the crank runs backwards"),
     ("time", "time_s repeats"),
-    ("slow rate", "sample rate 20 Hz is too low for the filter cutoff 10 Hz"),
+    ("slow rate", "sample rate 20 Hz is too low for the filter cutoff 10 Hz (needs more than 27.7 Hz; lower [trial] cutoff_hz)"),
     ("missing", "missing column 'Fy_L'"),
     ("nan", "row 12, column 'Fx_R': nan is not finite"),
 ])
@@ -280,3 +280,36 @@ def test_per_cycle_table_makes_its_own_revolutions_and_writes_six_digits(default
     rows = [line.split(",") for line in (tmp_path / "per_cycle.csv").read_text().splitlines()[1:]]
     digits = [len(cell.lstrip("-").replace(".", "").split("e")[0].lstrip("0")) for row in rows for cell in row if cell]
     assert max(digits) == 6  # summary tables: six significant digits
+
+
+def test_a_given_cutoff_is_used_and_one_exact_revolution_is_enough(default_config, tmp_path):
+    t = np.arange(0.0, 1.0 + 0.2 + 1e-9, 1e-3)
+    q1 = 2 * math.pi * t - math.radians(36)  # from 36° before one top dead centre to 36° past the next
+    path = write_trial(tmp_path / "one.csv", t, q1, default_pedal_forces(q1))
+    trial = pedaling.solve_trial(default_config.with_values({"trial.cutoff_hz": 6.5}), path, "reference")
+    assert trial.cutoff_hz == 6.5 and trial.cycles.count == 1
+
+
+def test_a_slow_steady_crank_at_6_rpm_is_a_trial(default_config, tmp_path):
+    t = np.arange(0.0, 11.5, 0.01)
+    q1 = 2 * math.pi * 0.1 * t - math.radians(20)  # 6 rpm: 0.63 rad/s
+    path = write_trial(tmp_path / "slow.csv", t, q1, default_pedal_forces(q1))
+    trial = pedaling.solve_trial(default_config.with_values({"pedal_forces.cadence_rpm": 6.0}), path, "reference")
+    np.testing.assert_allclose(trial.cycles.cadence_rpm, 6.0, rtol=1e-6)
+
+
+def test_pedal_frame_forces_without_angle_columns_turn_with_the_eq5_curve(default_config, tmp_path):
+    t = np.arange(0.0, 2.4, 1e-3)
+    q1 = 2 * math.pi * t - math.radians(30)
+    F = default_pedal_forces(q1)
+    a, offset = default_config.motion.foot_angle, default_config.leg("R").pedal_offset_deg
+    columns = []
+    for k, shift in enumerate((0.0, math.pi)):
+        platform = foot_angle_curve(a, q1 + shift, 0.0, 0.0)[0] - math.radians(offset)
+        columns += list(global_to_pedal_frame(F[:, 2 * k], F[:, 2 * k + 1], platform))
+    framed = write_trial(tmp_path / "framed.csv", t, q1, np.column_stack(columns), "time_s,crank_angle_deg,Fn_R,Ft_R,Fn_L,Ft_L")
+    plain = write_trial(tmp_path / "plain.csv", t, q1, F)
+    a_ = pedaling.solve_trial(default_config, framed, "reference").samples
+    b_ = pedaling.solve_trial(default_config, plain, "reference").samples
+    for name in ("Fx_R", "Fy_L", "M_knee_R"):
+        np.testing.assert_allclose(a_[name], b_[name], rtol=0, atol=1e-6, err_msg=name)  # the CSV's 12 digits
