@@ -313,3 +313,19 @@ def test_pedal_frame_forces_without_angle_columns_turn_with_the_eq5_curve(defaul
     b_ = pedaling.solve_trial(default_config, plain, "reference").samples
     for name in ("Fx_R", "Fy_L", "M_knee_R"):
         np.testing.assert_allclose(a_[name], b_[name], rtol=0, atol=1e-6, err_msg=name)  # the CSV's 12 digits
+
+
+def test_an_unwrapped_crank_angle_starting_turns_later_gives_the_same_cycles(default_config, steady_trial, tmp_path):
+    text = steady_trial.read_text().splitlines()
+    rows = [line.split(",") for line in text[1:]]
+    angle = np.unwrap(np.radians([float(r[1]) for r in rows]))
+    later = np.degrees(angle) + 3 * 360.0  # the same crank, counted from three turns on
+    shifted = tmp_path / "later.csv"
+    shifted.write_text("\n".join([text[0]] + [",".join([r[0], repr(float(a))] + r[2:]) for r, a in zip(rows, later)]) + "\n")
+    a = pedaling.solve_trial(default_config, steady_trial, "reference")
+    b = pedaling.solve_trial(default_config, shifted, "reference")
+    assert a.cycles.count == b.cycles.count == 5
+    np.testing.assert_allclose(b.cycles.mean["M_knee_R"], a.cycles.mean["M_knee_R"], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(b.samples["cycle"], a.samples["cycle"])
+    np.testing.assert_allclose(b.samples["crank_angle_cycle_deg"], a.samples["crank_angle_cycle_deg"], rtol=0, atol=1e-9)
+    assert a.cycles.mean_result().solver == "cycle mean"
