@@ -221,7 +221,7 @@ def test_force_channels_in_millivolts_need_a_calibration_and_get_it_applied(trut
     rec, folder = lab
     table = c3d_table()
     config = config_from_dict({"c3d": {k: v for k, v in table.items() if k != "calibration"}})
-    with pytest.raises(InputDataError, match=r"analog channel 'RPedFx' \(\[c3d.forces\] Fx_R\) is in 'mV': give"
+    with pytest.raises(InputDataError, match=r"^.*zup.c3d: analog channel 'RPedFx' \(\[c3d.forces\] Fx_R\) is in 'mV': give"
                                              r" \[c3d.calibration\] Fx_R = N per mV"):
         pedaling.solve_trial(config, folder / "zup.c3d", "reference")
 
@@ -395,12 +395,17 @@ def test_the_force_channels_are_low_passed_before_sampling_at_the_marker_frames(
         np.testing.assert_allclose(columns[key][inner], exact(rec.t)[inner, i], rtol=0, atol=0.5, err_msg=key)
 
 
-def test_one_pedal_marker_alone_is_not_a_platform_and_a_missing_encoder_is_named(truth, lab):
+@pytest.mark.parametrize("dropped", ["pedal_toe_R", "pedal_heel_R", "ankle_R"])
+def test_one_pedal_marker_alone_is_not_a_platform_and_a_missing_encoder_is_named(truth, lab, dropped):
     rec, folder = lab
     config = _mapped(truth)
-    markers = {k: v for k, v in config.c3d.markers.items() if k != "pedal_toe_R"}
-    columns = pedaling.c3d_trial.c3d_columns(folder / "zup.c3d", replace(config, c3d=replace(config.c3d, markers=markers)))
-    assert "foot_angle_R_deg" in columns and "pedal_angle_R_deg" not in columns and "pedal_angle_L_deg" in columns
+    markers = {k: v for k, v in config.c3d.markers.items() if k != dropped}
+    pedal_markers = {k: v for k, v in markers.items() if not k.startswith("pedal_") or k.endswith("_L")}
+    c3d = replace(config.c3d, markers=markers if dropped != "ankle_R" else {k: v for k, v in pedal_markers.items() if k != "ankle_R"})
+    columns = pedaling.c3d_trial.c3d_columns(folder / "zup.c3d", replace(config, c3d=c3d))
+    assert "pedal_angle_R_deg" not in columns and "pedal_angle_L_deg" in columns
+    # with the ankle and spindle markers the foot angle is theirs; without the ankle, the eq. 5 curve (no column)
+    assert ("foot_angle_R_deg" in columns) == (dropped != "ankle_R")
     encoder = replace(config, c3d=replace(config.c3d, crank_angle_channel="Encoder"))
     with pytest.raises(InputDataError, match=r"no analog channel labelled 'Encoder' \(\[c3d\] crank_angle_channel\); the file has"):
         pedaling.c3d_trial.c3d_columns(folder / "zup.c3d", encoder)

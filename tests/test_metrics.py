@@ -146,11 +146,11 @@ def test_work_by_action_follows_the_sign_of_the_anatomical_moment():
     while it turns forward: positive work in both halves, extension then flexion."""
     q1 = np.radians(np.linspace(0.0, 360.0, N))
     flexor_half = np.sin(q1) < 0
-    m_hip = np.where(flexor_half, 8.0, -8.0)  # CCW +: negative is extensor
+    m_hip = np.where(flexor_half, 0.5, -0.5)  # CCW +: negative is extensor; small, so a threshold cannot hide
     omega = np.where(flexor_half, 1.0, -1.0)  # ω_thigh = −θ̇5: positive power in both halves
     r = synthetic(M_hip_R=m_hip, dtheta5=-omega)
     by_action = work_by_action(r, "R")
-    assert by_action["hip_extension"] == pytest.approx(4.0, rel=1e-3) and by_action["hip_flexion"] == pytest.approx(4.0, rel=1e-3)
+    assert by_action["hip_extension"] == pytest.approx(0.25, rel=1e-3) and by_action["hip_flexion"] == pytest.approx(0.25, rel=1e-3)
     assert by_action["knee_extension"] == by_action["ankle_plantarflexion"] == 0.0
     shares = action_shares(r, "R")
     assert sum(shares.values()) == pytest.approx(1.0, abs=1e-12) and shares["hip_extension"] == pytest.approx(0.5, rel=1e-3)
