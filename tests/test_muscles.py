@@ -501,3 +501,17 @@ def test_muscles_solved_in_chunks_equal_one_solve(default_muscles):
     calls = []
     pedaling.muscles.solve(result, config, progress=lambda done, total: calls.append((done, total)), chunk=150)
     assert calls == [(150, 361), (300, 361), (361, 361)]
+
+
+def test_frames_the_first_two_stages_leave_open_go_to_bvls_and_come_back_optimal(monkeypatch):
+    import pedaling.muscles.optimisation as optimisation
+
+    monkeypatch.setattr(optimisation, "ACTIVE_SET_SWEEPS", 1)
+    monkeypatch.setattr(optimisation, "NEWTON_SWEEPS", 0)
+    A, b = _hard_problems(50.0, n=30, seed=6)
+    a, tau, counts = box_qp(A, b, 2.0)
+    assert counts["bvls_frames"] > 10
+    expected = _bvls(A / 2.0, b / 2.0)  # τ_opt = 2: the reserve rows weighted by 1/2
+    np.testing.assert_allclose(a, expected, rtol=0, atol=1e-9)
+    H, g = objective_terms(A, b, 2.0)
+    assert kkt_residual(H, g, a, 0.0, 1.0).max() <= 1e-10
