@@ -52,15 +52,6 @@ print(f"{time.perf_counter() - t0:.2f} {before:.0f} {resource.getrusage(resource
 """
 
 
-def median_ms(fn, repeat=30) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * float(np.median(times))
-
-
 def opensim_seconds(result, config, frames_dir: Path) -> float:
     """OpenSim's StaticOptimization over the same frames (Park's model, our angles in its coordinates)."""
     import opensim
@@ -69,7 +60,7 @@ def opensim_seconds(result, config, frames_dir: Path) -> float:
     from pedaling.derived import joint_angles_deg, pedal_offsets
     from pedaling.muscles.model import park_muscles
 
-    from opensim_so import COORDINATES
+    from opensim_so import COORDINATES, reserve_model, static_optimization, write_coordinates
 
     offsets = park_muscles().coordinate_offsets_deg
     angles = joint_angles_deg(result, config.rider.pelvis_tilt_deg, pedal_offsets(config))
@@ -80,39 +71,9 @@ def opensim_seconds(result, config, frames_dir: Path) -> float:
         columns[f"ankle_angle_{suffix}"] = np.radians(angles[f"ankle_dorsiflexion_{s}_deg"] + offsets["ankle"])
     columns["crank_angle"] = result["q1"] - np.pi
     rows = np.column_stack([result["time_s"]] + [columns[c] for c in COORDINATES])
-    path = frames_dir / "coordinates.sto"
-    with open(path, "w") as f:
-        f.write(f"coordinates\nversion=1\nnRows={len(rows)}\nnColumns={rows.shape[1]}\ninDegrees=no\nendheader\n")
-        f.write("\t".join(("time",) + COORDINATES) + "\n")
-        for row in rows:
-            f.write("\t".join(repr(float(v)) for v in row) + "\n")
-    model = opensim.Model(str(SHARED / "data/park2022/Pedaling_Model.osim"))
-    for c in COORDINATES:
-        reserve = opensim.CoordinateActuator(c)
-        reserve.setName(f"reserve_{c}")
-        reserve.setOptimalForce(1000.0 if c == "crank_angle" else 1.0)
-        reserve.setMinControl(-1e6)
-        reserve.setMaxControl(1e6)
-        model.addForce(reserve)
-    model.finalizeConnections()
-    model.printToXML(str(frames_dir / "model.osim"))
-    tool = opensim.AnalyzeTool()
-    tool.setModelFilename(str(frames_dir / "model.osim"))
-    tool.setName("bench")
-    tool.setCoordinatesFileName(str(path))
-    tool.setLowpassCutoffFrequency(-1)
-    tool.setInitialTime(float(rows[0, 0]))
-    tool.setFinalTime(float(rows[-1, 0]))
-    tool.setResultsDir(str(frames_dir))
-    so = opensim.StaticOptimization()
-    so.setStartTime(float(rows[0, 0]))
-    so.setEndTime(float(rows[-1, 0]))
-    so.setUseModelForceSet(True)
-    so.setActivationExponent(2)
-    so.setUseMusclePhysiology(True)
-    tool.getAnalysisSet().cloneAndAppend(so)
-    tool.printToXML(str(frames_dir / "setup.xml"))
-    runner = opensim.AnalyzeTool(str(frames_dir / "setup.xml"))
+    coordinates = write_coordinates(frames_dir / "coordinates.sto", rows)
+    model = reserve_model(opensim, SHARED / "data/park2022", frames_dir)
+    runner = static_optimization(opensim, model, coordinates, frames_dir, "bench", float(rows[0, 0]), float(rows[-1, 0]))
     opensim.Logger.setLevelString("error")
     t0 = time.perf_counter()
     runner.run()
@@ -129,7 +90,10 @@ def main() -> None:
     print(f"python {platform.python_version()}, {platform.machine()}")
     config = pedaling.load_config()
     result = pedaling.solve(config)
-    ours = median_ms(lambda: pedaling.muscles.solve(result, config))
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_many import median_ms
+
+    ours = median_ms(lambda: pedaling.muscles.solve(result, config), repeat=30)
     print(f"muscles, {len(result)} frames, both legs: {ours:.1f} ms (median of 30)")
     with tempfile.TemporaryDirectory() as folder:
         seconds = opensim_seconds(result, config, Path(folder))

@@ -19,10 +19,10 @@ def _read_sto(path: Path) -> dict:
     return {n: data[:, k] for k, n in enumerate(names)}
 
 
-def run_static_optimization(opensim, park: Path, folder: Path) -> list[dict]:
-    """[{A (3, 9) [N·m], b (3,) [N·m], a (9,), lower}] per frame of the right leg."""
+def reserve_model(opensim, park: Path, folder: Path) -> Path:
+    """Park's model with reserves: 1 N·m on the legs (as pedaling's default), 1000 N·m on the crank."""
     model = opensim.Model(str(park / "Pedaling_Model.osim"))
-    for c in COORDINATES:  # reserves: 1 N·m on the legs (as pedaling's default), 1000 N·m on the crank
+    for c in COORDINATES:
         reserve = opensim.CoordinateActuator(c)
         reserve.setName(f"reserve_{c}")
         reserve.setOptimalForce(1000.0 if c == "crank_angle" else 1.0)
@@ -31,32 +31,52 @@ def run_static_optimization(opensim, park: Path, folder: Path) -> list[dict]:
         model.addForce(reserve)
     model.finalizeConnections()
     model.printToXML(str(folder / "model.osim"))
-    states = _read_sto(park / "N31_Equal_Optimal_States.sto")
-    rows = np.column_stack([states["time"]] + [states[c] for c in COORDINATES])
-    with open(folder / "coordinates.sto", "w") as f:
+    return folder / "model.osim"
+
+
+def write_coordinates(path: Path, rows: np.ndarray) -> Path:
+    """A coordinates file: time then COORDINATES [rad], one row per frame."""
+    with open(path, "w") as f:
         f.write(f"coordinates\nversion=1\nnRows={len(rows)}\nnColumns={rows.shape[1]}\ninDegrees=no\nendheader\n")
         f.write("\t".join(("time",) + COORDINATES) + "\n")
         for row in rows:
             f.write("\t".join(repr(float(v)) for v in row) + "\n")
+    return path
+
+
+def static_optimization(opensim, model: Path, coordinates: Path, folder: Path, name: str, start: float, end: float,
+                        convergence: float | None = None):
+    """The AnalyzeTool with StaticOptimization (activation exponent 2, muscle physiology), set up
+    and loaded from its XML as a user would run it; returns the tool, to `.run()`."""
     tool = opensim.AnalyzeTool()
-    tool.setModelFilename(str(folder / "model.osim"))
-    tool.setName("so")
-    tool.setCoordinatesFileName(str(folder / "coordinates.sto"))
+    tool.setModelFilename(str(model))
+    tool.setName(name)
+    tool.setCoordinatesFileName(str(coordinates))
     tool.setLowpassCutoffFrequency(-1)
-    tool.setInitialTime(float(rows[0, 0]))
-    tool.setFinalTime(float(rows[-1, 0]))
+    tool.setInitialTime(start)
+    tool.setFinalTime(end)
     tool.setResultsDir(str(folder))
     so = opensim.StaticOptimization()
-    so.setStartTime(float(rows[0, 0]))
-    so.setEndTime(float(rows[-1, 0]))
+    so.setStartTime(start)
+    so.setEndTime(end)
     so.setUseModelForceSet(True)
     so.setActivationExponent(2)
     so.setUseMusclePhysiology(True)
-    so.setConvergenceCriterion(1e-10)
-    so.setMaxIterations(1000)
+    if convergence is not None:
+        so.setConvergenceCriterion(convergence)
+        so.setMaxIterations(1000)
     tool.getAnalysisSet().cloneAndAppend(so)
-    tool.printToXML(str(folder / "setup.xml"))
-    opensim.AnalyzeTool(str(folder / "setup.xml")).run()
+    tool.printToXML(str(folder / f"{name}_setup.xml"))
+    return opensim.AnalyzeTool(str(folder / f"{name}_setup.xml"))
+
+
+def run_static_optimization(opensim, park: Path, folder: Path) -> list[dict]:
+    """[{A (3, 9) [N·m], b (3,) [N·m], a (9,), lower}] per frame of the right leg."""
+    model = reserve_model(opensim, park, folder)
+    states = _read_sto(park / "N31_Equal_Optimal_States.sto")
+    rows = np.column_stack([states["time"]] + [states[c] for c in COORDINATES])
+    coordinates = write_coordinates(folder / "coordinates.sto", rows)
+    static_optimization(opensim, model, coordinates, folder, "so", float(rows[0, 0]), float(rows[-1, 0]), 1e-10).run()
     activations = _read_sto(folder / "so_StaticOptimization_activation.sto")
     forces = _read_sto(folder / "so_StaticOptimization_force.sto")
     # the state it saw: the coordinates through the tool's own quintic GCV splines
