@@ -43,9 +43,9 @@ trial = pedaling.solve_trial(config, path, "reference")
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 t0 = time.perf_counter()
 if what == "samples":
-    from pedaling.muscles.static import CHUNK_FRAMES, _rows
-    for start in range(0, n, CHUNK_FRAMES):
-        solve(_rows(trial.samples, slice(start, min(n, start + CHUNK_FRAMES))), config)
+    from pedaling.muscles.static import solve_chunks
+    for _ in solve_chunks(trial.samples, config):
+        pass
 else:
     cycles = muscle_cycles(trial.samples, config)
 print(f"{time.perf_counter() - t0:.2f} {before:.0f} {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f}")

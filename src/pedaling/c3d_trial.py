@@ -87,17 +87,16 @@ def _check_channel(values: np.ndarray, rate: float, first_time: float, name: str
     changes = np.flatnonzero(np.diff(values) != 0)
     starts = np.concatenate(([0], changes + 1))
     stops = np.concatenate((changes + 1, [values.size]))
-    lengths = stops - starts
+    k = int(np.argmax(stops - starts))  # the longest run of equal samples
+    length, start = int(stops[k] - starts[k]), int(starts[k])
+    value, t0 = values[start], first_time + start / rate
+    span = f"{length / rate:.3g} s from t = {t0:.3f} s"
+    at_extreme = value in (values.max(), values.min()) and values.max() != values.min()
     out = []
-    for k in np.argsort(lengths)[::-1][:1]:
-        length, start = int(lengths[k]), int(starts[k])
-        value, t0 = values[start], first_time + start / rate
-        span = f"{length / rate:.3g} s from t = {t0:.3f} s"
-        at_extreme = value in (values.max(), values.min()) and values.max() != values.min()
-        if at_extreme and length >= SATURATED_SAMPLES:
-            out.append(f"force channel {name} sits at its extreme {value:.4g} N for {span}: saturated?")
-        elif length >= FLAT_SECONDS * rate:
-            out.append(f"force channel {name} is flat at {value:.4g} N for {span}: is the pedal connected?")
+    if at_extreme and length >= SATURATED_SAMPLES:
+        out.append(f"force channel {name} sits at its extreme {value:.4g} N for {span}: saturated?")
+    elif length >= FLAT_SECONDS * rate:
+        out.append(f"force channel {name} is flat at {value:.4g} N for {span}: is the pedal connected?")
     return out
 
 

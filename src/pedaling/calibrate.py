@@ -21,9 +21,7 @@ from .anthropometry import LENGTH_AT_REFERENCE, REFERENCE_STATURE, de_leva_segme
 from .c3d_trial import Markers
 from .errors import ConfigError, InputDataError
 from .recording import read_c3d
-from .topology import SIDE_WORDS, SIDES
-
-SEGMENT_ENDS = {"thigh": ("hip", "knee"), "shank": ("knee", "ankle"), "foot": ("ankle", "spindle")}
+from .topology import SEGMENT_ENDS, SIDE_WORDS, SIDES
 
 
 @dataclass

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .errors import InputDataError
-from .topology import SIDES, segment_angle
+from .topology import SIDES
 
 GAP_CONTEXT = 6  # valid frames each side of a gap that its cubic goes through
 KNEE_ERROR_WARNING_M = 0.015  # [m] an RMS knee-marker error above this is a warning
@@ -58,13 +58,15 @@ def knee_marker_errors(columns: dict, samples, config) -> dict:
     """`knee_marker_error_<side>_m` [m] per sample: the distance from the measured knee marker
     (`knee_marker_<side>_x`, `_y` of a C3D trial's columns) to the model's knee, for each side
     that has one."""
-    hip = np.array([-config.bike.hip_setback, config.bike.hip_height])
-    out = {}
+    from .points import positions
+
+    points, out = None, {}
     for s in SIDES:
         if f"knee_marker_{s}_x" not in columns:
             continue
-        theta = samples[segment_angle(s, "thigh")]
-        knee = hip + config.leg(s).thigh.length * np.column_stack((np.sin(theta), np.cos(theta)))  # eq. 4
+        if points is None:
+            points = positions(config, samples)
+        knee = points[f"knee_{s}"].p  # eqs. 1-4
         measured = np.column_stack((columns[f"knee_marker_{s}_x"], columns[f"knee_marker_{s}_y"]))
         out[f"knee_marker_error_{s}_m"] = np.linalg.norm(measured - knee, axis=1)
     return out

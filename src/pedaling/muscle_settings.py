@@ -10,9 +10,10 @@ passive = false).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from .errors import ConfigError
+from .validation import flag
 
 KEYS = ("reserve_optimal_moment", "passive", "capacity")
 CAPACITIES = ("tendon", "fibre")
@@ -27,7 +28,6 @@ class MuscleSettings:
 
 def muscle_settings(r) -> MuscleSettings:
     """The [muscles] table of the merged layers `r`, every value checked."""
-    out = MuscleSettings()
     values = {}
     if r.has("muscles", "reserve_optimal_moment"):
         value = r.get("muscles", "reserve_optimal_moment")
@@ -36,13 +36,10 @@ def muscle_settings(r) -> MuscleSettings:
                               " expected a moment > 0 in N·m")
         values["reserve_optimal_moment"] = float(value)
     if r.has("muscles", "passive"):
-        value = r.get("muscles", "passive")
-        if not isinstance(value, bool):
-            raise ConfigError(f"{r.where('muscles', 'passive')}: [muscles] passive = {value!r}: expected true or false")
-        values["passive"] = value
+        values["passive"] = flag(r, "muscles", "passive")
     if r.has("muscles", "capacity"):
         value = r.get("muscles", "capacity")
         if value not in CAPACITIES:
             raise ConfigError(f"{r.where('muscles', 'capacity')}: [muscles] capacity = {value!r}: expected 'tendon' or 'fibre'")
         values["capacity"] = value
-    return MuscleSettings(**{**out.__dict__, **values})
+    return replace(MuscleSettings(), **values)

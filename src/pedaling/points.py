@@ -90,6 +90,14 @@ class Points:
         return [self.index[name] for name in names]
 
 
+def positions(config, result) -> Points:
+    """Every point of `result`'s poses for `config`'s rider and bike (only `.p` and
+    `points[name].p` are meaningful: the rates are taken as zero)."""
+    phi = result.angles()
+    zero = np.zeros_like(phi)
+    return Points(Linkage.from_config(config), phi, zero, zero)
+
+
 def cross(r: np.ndarray, f: np.ndarray) -> np.ndarray:
     """z component of r × f, x and y along the second-to-last axis: (..., 2, N) arrays."""
     return r[..., 0, :] * f[..., 1, :] - r[..., 1, :] * f[..., 0, :]

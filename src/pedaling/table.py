@@ -81,6 +81,13 @@ class Table:
         new.units = {**self.units, **{k: unit_of(k) for k in extra}}
         return new
 
+    def rows(self, start: int, stop: int) -> Table:
+        """Rows start..stop as a table of the same kind (the columns are views, not copies)."""
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new.columns = {name: values[start:stop] for name, values in self.columns.items()}
+        return new
+
     def to_csv(self, path: str | Path, progress=None) -> None:
         """Write the table (header + one row each); atomic: all or nothing. Numbers are the
         shortest text that reads back to the same double. `progress(done, total)` as rows go."""

@@ -26,6 +26,7 @@ def side_code(side: str) -> str:
 GROUND, CRANK, FOOT_R, FOOT_L, SHANK_R, THIGH_R, SHANK_L, THIGH_L = range(8)
 BODY_COUNT = 8
 SEGMENTS = ("thigh", "shank", "foot")  # proximal to distal, as a leg's bodies below
+SEGMENT_ENDS = {"thigh": ("hip", "knee"), "shank": ("knee", "ankle"), "foot": ("ankle", "spindle")}  # its points, proximal first
 LEG_BODIES = {"R": (THIGH_R, SHANK_R, FOOT_R), "L": (THIGH_L, SHANK_L, FOOT_L)}
 CRANK_SIGN = {"R": 1.0, "L": -1.0}  # the crank arm to each pedal: ±(L1/2) e(q1)
 FOOT_COLUMN = {"R": 1, "L": 2}  # column of that side's foot angle in q = (q1, q2, q3)

@@ -12,22 +12,17 @@ import math
 
 import numpy as np
 
-from ..topology import FOOT_COLUMN, angle_name, segment_angle
+from ..points import positions
+from ..topology import SEGMENT_ENDS
 from .model import park_muscles
 
 
-def _segment_frame(result, config, side: str, segment: str):
-    """(proximal joint (N, 2) [m], unit u (N, 2), normal n (N, 2), length [m]) of a segment."""
-    hip = np.array([-config.bike.hip_setback, config.bike.hip_height])
-    leg = config.leg(side)
-    e = lambda phi: np.column_stack((np.sin(phi), np.cos(phi)))
-    thigh, shank = result[segment_angle(side, "thigh")], result[segment_angle(side, "shank")]
-    foot = result[angle_name(FOOT_COLUMN[side] + 1)]
-    knee = hip + leg.thigh.length * e(thigh)  # eq. 4
-    ankle = knee + leg.shank.length * e(shank)  # eq. 3
-    start, phi = {"thigh": (np.broadcast_to(hip, knee.shape), thigh), "shank": (knee, shank), "foot": (ankle, foot)}[segment]
-    u = e(phi)
-    return start, u, np.column_stack((-u[:, 1], u[:, 0])), getattr(leg, segment).length
+def _segment_frame(points, config, side: str, segment: str):
+    """(proximal joint (N, 2) [m], unit u (N, 2) along the segment, normal n (N, 2), length [m])."""
+    start, end = (points[f"{joint}_{side}"].p for joint in SEGMENT_ENDS[segment])
+    length = getattr(config.leg(side), segment).length
+    u = (end - start) / length
+    return start, u, np.column_stack((-u[:, 1], u[:, 0])), length
 
 
 def muscle_ends(result, config, side: str) -> dict:
@@ -36,7 +31,7 @@ def muscle_ends(result, config, side: str) -> dict:
     hip = np.array([-config.bike.hip_setback, config.bike.hip_height])
     turn = -math.radians(config.rider.pelvis_tilt_deg - model.pelvis_tilt_deg)
     c, s = math.cos(turn), math.sin(turn)
-    n = len(result)
+    n, points = len(result), positions(config, result)
     out = {}
     for m in model.muscles:
         ends = []
@@ -45,7 +40,7 @@ def muscle_ends(result, config, side: str) -> dict:
                 x, y = end["x"], end["y"]
                 ends.append(np.broadcast_to(hip + [c * x - s * y, s * x + c * y], (n, 2)))
             else:
-                start, u, normal, length = _segment_frame(result, config, side, end["segment"])
+                start, u, normal, length = _segment_frame(points, config, side, end["segment"])
                 ends.append(start + length * (end["along"] * u + end["normal"] * normal))
         out[m.name] = tuple(ends)
     return out

@@ -77,32 +77,24 @@ def muscle_state(result, config, side: str):
 CHUNK_FRAMES = 20_000  # frames solved at once: the working memory is a few of these
 
 
+def solve_chunks(result, config, chunk: int = CHUNK_FRAMES):
+    """The muscle tables of `result`'s frames, `chunk` at a time (a generator: one in memory)."""
+    for start in range(0, len(result), chunk):
+        yield _solve_frames(result.rows(start, start + chunk), config)
+
+
 def solve(result, config, progress=None, chunk: int = CHUNK_FRAMES) -> Table:
     """The muscle table of CONVENTIONS.md for a solved cycle or trial `result` (its moments
     M_hip/knee/ankle and angles) with the rider of `config` and its [muscles] settings, in
     chunks of `chunk` frames (`progress(done, total)` after each)."""
-    n = len(result)
-    parts = []
-    for start in range(0, n, chunk):
-        parts.append(_solve_frames(_rows(result, slice(start, min(n, start + chunk))), config))
+    n, parts = len(result), []
+    for part in solve_chunks(result, config, chunk):
+        parts.append(part)
         if progress:
-            progress(min(n, start + chunk), n)
+            progress(min(n, len(parts) * chunk), n)
     if len(parts) == 1:
         return parts[0]
     return Table({name: np.concatenate([p[name] for p in parts]) for name in parts[0].names})
-
-
-class _rows:
-    """Some rows of a table, read by column name."""
-
-    def __init__(self, table, rows: slice):
-        self.table, self.rows = table, rows
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.table[name][self.rows]
-
-    def __len__(self) -> int:
-        return len(range(*self.rows.indices(len(self.table))))
 
 
 def _solve_frames(result, config) -> Table:

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..cycles import CycleTable, Revolutions
 from ..writing import write_csv_chunks_atomic
-from .static import CHUNK_FRAMES, _rows, solve
+from .static import CHUNK_FRAMES, solve, solve_chunks
 
 
 def muscle_cycles(samples, config, progress=None) -> CycleTable:
@@ -45,7 +45,7 @@ def write_muscle_samples(samples, config, path, progress=None, chunk: int = CHUN
     """Solve the muscles of every sample and write them to the CSV `path`, chunk by chunk
     (atomically: all or nothing); returns the number of rows."""
     n = len(samples)
-    chunks = (solve(_rows(samples, slice(start, min(n, start + chunk))), config) for start in range(0, n, chunk))
+    chunks = solve_chunks(samples, config, chunk)
     first = next(chunks)
     header = first.names
 
